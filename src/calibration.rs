@@ -1,0 +1,398 @@
+//! Density calibration (Kanai; DESIGN.md section 2.2).
+//!
+//! `nu` vehicles of length `c` on a circuit of length `l` have the real-world density
+//! `rho_rw = nu c / l`. The cell size is `d = c f(rho_rw)`, so the cellular automaton
+//! runs at the CA density `rho_ca = rho_rw f(rho_rw)`.
+//!
+//! # Formula
+//! - `linear` (the paper's): `f(rho) = 2 - rho`, `rho_ca = rho (2 - rho)`, computed with
+//!   `1 - rho_ca = (1 - rho)^2`; inverse `rho = rho_ca / (1 + sqrt(1 - rho_ca))`.
+//! - `identity`: `f = 1`.
+//! - `max`: `f(rho) = min(2, 1/rho)`, the largest admissible f; `rho_ca = min(2 rho, 1)`.
+//!
+//! A calibration is admissible when `1 <= f(rho) <= min(2, 1/rho)` on [0, 1] and f is
+//! non-increasing; the map is invertible where `rho f(rho)` is strictly increasing.
+
+use crate::error::Error;
+use crate::scalar::Real;
+use core::cmp::Ordering;
+
+/// A CA density `r` together with its complement `h = 1 - r`, each computed in a
+/// stable form (for the paper's f, `h = (1 - rho)^2`, never `1 - rho (2 - rho)`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Density<T> {
+    /// `rho_ca`.
+    pub r: T,
+    /// `1 - rho_ca`.
+    pub h: T,
+}
+
+impl<T: Real> Density<T> {
+    /// The uncalibrated density `r = rho`, `h = 1 - rho`.
+    pub fn of(rho: &T) -> Density<T> {
+        Density {
+            r: rho.clone(),
+            h: rho.one_like() - rho,
+        }
+    }
+}
+
+/// A calibration function f, evaluated generically (so that intervals can enclose it).
+///
+/// Implement [`CalibrationFunction::f`]; the defaults then give `rho_ca = rho f(rho)`
+/// and a bisection inverse. A user's f is exempt from the crate's accuracy contract.
+pub trait CalibrationFunction {
+    /// A short name for reports.
+    fn name(&self) -> String;
+
+    /// `f(rho)`.
+    fn f<T: Real>(&self, rho: &T) -> T;
+
+    /// `rho_ca = rho f(rho)` and `1 - rho_ca`.
+    fn density<T: Real>(&self, rho: &T) -> Density<T> {
+        let r = rho.clone() * &self.f(rho);
+        let h = r.one_like() - &r;
+        Density { r, h }
+    }
+
+    /// The least `rho` in [0, 1] with `rho f(rho) = rho_ca`, by bisection on `rho f`
+    /// (valid when `rho f` is non-decreasing: check it with [`check_admissible`]).
+    /// `None` when `rho_ca` is beyond the range of `rho f`.
+    fn least_preimage<T: Real>(&self, d: &Density<T>) -> Option<T> {
+        bisect_preimage(self, &d.r)
+    }
+}
+
+/// The built-in calibrations (CLI names `linear`, `identity`, `max`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Calibration {
+    /// The paper's `f(rho) = 2 - rho`.
+    Linear,
+    /// No calibration, `f = 1`.
+    Identity,
+    /// The largest admissible f, `min(2, 1/rho)`; `rho f` saturates at 1 for rho >= 1/2.
+    Max,
+}
+
+impl Calibration {
+    /// All built-in calibrations.
+    pub const ALL: [Calibration; 3] =
+        [Calibration::Linear, Calibration::Identity, Calibration::Max];
+
+    /// The CLI name.
+    pub fn cli_name(self) -> &'static str {
+        match self {
+            Calibration::Linear => "linear",
+            Calibration::Identity => "identity",
+            Calibration::Max => "max",
+        }
+    }
+
+    /// Parses a CLI name.
+    ///
+    /// # Errors
+    /// [`Error::Unknown`] naming the bad name.
+    pub fn from_name(name: &str) -> Result<Calibration, Error> {
+        Calibration::ALL
+            .into_iter()
+            .find(|c| c.cli_name() == name)
+            .ok_or_else(|| Error::Unknown {
+                what: "calibration".into(),
+                name: name.into(),
+                expected: "linear, identity, max".into(),
+            })
+    }
+
+    /// The inverse map `rho_rw(rho_ca)`.
+    ///
+    /// # Formula
+    /// `linear`: `rho_ca / (1 + sqrt(1 - rho_ca))`; `identity`: `rho_ca`; `max`:
+    /// `rho_ca / 2` for `rho_ca < 1`.
+    ///
+    /// # Errors
+    /// [`Error::NotInvertible`] for `max` at `rho_ca = 1` (every rho in [1/2, 1] maps there).
+    pub fn inverse<T: Real>(self, d: &Density<T>) -> Result<T, Error> {
+        if self == Calibration::Max && d.h.is_exact_zero() {
+            return Err(Error::NotInvertible {
+                rho_ca: "1".into(),
+                reason: "f = min(2, 1/rho) maps every rho in [1/2, 1] to rho_ca = 1".into(),
+            });
+        }
+        Ok(self
+            .least_preimage(d)
+            .expect("built-in calibrations cover [0, 1]"))
+    }
+}
+
+impl CalibrationFunction for Calibration {
+    fn name(&self) -> String {
+        self.cli_name().to_string()
+    }
+
+    fn f<T: Real>(&self, rho: &T) -> T {
+        match self {
+            Calibration::Linear => rho.int(2) - rho,
+            Calibration::Identity => rho.one_like(),
+            Calibration::Max => rho.int(2).min(rho.one_like() / rho),
+        }
+    }
+
+    fn density<T: Real>(&self, rho: &T) -> Density<T> {
+        match self {
+            Calibration::Linear => {
+                let one_minus = rho.one_like() - rho;
+                Density {
+                    r: rho.clone() * &(rho.int(2) - rho),
+                    h: one_minus.square(),
+                }
+            }
+            Calibration::Identity => Density::of(rho),
+            Calibration::Max => {
+                let two_rho = rho.clone() * &rho.int(2);
+                let one = rho.one_like();
+                Density {
+                    r: two_rho.clone().min(one.clone()),
+                    h: (one - &two_rho).max(rho.zero_like()),
+                }
+            }
+        }
+    }
+
+    fn least_preimage<T: Real>(&self, d: &Density<T>) -> Option<T> {
+        Some(match self {
+            Calibration::Linear => d.r.clone() / &(d.r.one_like() + &d.h.clone().sqrt()),
+            Calibration::Identity => d.r.clone(),
+            Calibration::Max => d.r.clone() / &d.r.int(2),
+        })
+    }
+}
+
+/// A calibration given by a plain `f64` closure. Its values enter every scalar type
+/// through `f64`, so it is only as accurate as `f64` and an interval check of it proves
+/// nothing: implement [`CalibrationFunction`] generically for that.
+pub struct FnCalibration<F: Fn(f64) -> f64> {
+    name: String,
+    f: F,
+}
+
+impl<F: Fn(f64) -> f64> FnCalibration<F> {
+    /// Wraps `f` under `name`.
+    pub fn new(name: &str, f: F) -> Self {
+        FnCalibration {
+            name: name.to_string(),
+            f,
+        }
+    }
+}
+
+impl<F: Fn(f64) -> f64> CalibrationFunction for FnCalibration<F> {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+    fn f<T: Real>(&self, rho: &T) -> T {
+        rho.f64_like((self.f)(rho.to_f64_approx()))
+    }
+}
+
+/// Bisection for the least `rho` in [0, 1] with `rho f(rho) >= target`, to the
+/// resolution of `T` (at most 4096 halvings).
+fn bisect_preimage<C: CalibrationFunction + ?Sized, T: Real>(c: &C, target: &T) -> Option<T> {
+    let g = |x: &T| c.density(x).r.cmp_real(target);
+    let mut lo = target.zero_like();
+    let mut hi = target.one_like();
+    if g(&hi) == Some(Ordering::Less) || target.sign() == Some(Ordering::Less) {
+        return None;
+    }
+    if g(&lo) != Some(Ordering::Less) {
+        return Some(lo);
+    }
+    let half = target.one_like() / &target.int(2);
+    for _ in 0..4096 {
+        let mid = (lo.clone() + &hi) * &half;
+        // Stop once the midpoint no longer separates the ends.
+        if mid.cmp_real(&lo) != Some(Ordering::Greater) || mid.cmp_real(&hi) != Some(Ordering::Less)
+        {
+            break;
+        }
+        match g(&mid) {
+            Some(Ordering::Less) => lo = mid,
+            Some(_) => hi = mid,
+            None => break,
+        }
+    }
+    Some(hi)
+}
+
+/// How [`check_admissible`] checks a calibration.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum AdmissibilityCheck {
+    /// Evaluate f in `f64` at `rho = i / points`, `i = 0..=points`: bounds,
+    /// monotonicity of f and (if asked) strict increase of `rho f` at those points.
+    Grid {
+        /// The number of grid cells.
+        points: usize,
+    },
+    /// Enclose f with [`crate::scalar::Interval`] over each of `cells` sub-intervals of
+    /// [0, 1]: the bounds `1 <= f <= min(2, 1/rho)` are then proved on all of [0, 1] (for
+    /// an f written generically); monotonicity is still checked at the cell ends.
+    #[cfg(feature = "mpfr")]
+    Interval {
+        /// The number of sub-intervals.
+        cells: usize,
+    },
+}
+
+/// Checks that `c` is admissible: `1 <= f(rho) <= min(2, 1/rho)`, f non-increasing,
+/// and, when `need_inverse`, `rho f(rho)` strictly increasing.
+///
+/// # Errors
+/// [`Error::Inadmissible`] (or [`Error::NotInvertible`] for the monotonicity of
+/// `rho f`) naming the first failing rho and the value there.
+pub fn check_admissible<C: CalibrationFunction>(
+    c: &C,
+    method: AdmissibilityCheck,
+    need_inverse: bool,
+) -> Result<(), Error> {
+    match method {
+        AdmissibilityCheck::Grid { points } => check_on_grid(c, points.max(1), need_inverse),
+        #[cfg(feature = "mpfr")]
+        AdmissibilityCheck::Interval { cells } => {
+            check_with_intervals(c, cells.max(1))?;
+            check_on_grid(c, cells.max(1), need_inverse)
+        }
+    }
+}
+
+fn check_on_grid<C: CalibrationFunction>(c: &C, n: usize, need_inverse: bool) -> Result<(), Error> {
+    let how = format!("checked in f64 on a grid of {n} cells");
+    let mut previous: Option<(f64, f64, f64)> = None;
+    for i in 0..=n {
+        let rho = i as f64 / n as f64;
+        let f = c.f(&rho);
+        let upper = if rho <= 0.5 { 2.0 } else { 1.0 / rho };
+        if f.is_nan() || f < 1.0 || f > upper {
+            return Err(Error::Inadmissible {
+                rho,
+                value: f,
+                reason: format!("f must satisfy 1 <= f(rho) <= min(2, 1/rho) ({how})"),
+            });
+        }
+        let r = c.density(&rho).r;
+        if let Some((_, f_prev, r_prev)) = previous {
+            if f > f_prev {
+                return Err(Error::Inadmissible {
+                    rho,
+                    value: f,
+                    reason: format!("f must be non-increasing; f rose from {f_prev:e} ({how})"),
+                });
+            }
+            if need_inverse && r <= r_prev {
+                return Err(Error::NotInvertible {
+                    rho_ca: format!("{r:e}"),
+                    reason: format!(
+                        "rho f(rho) is not strictly increasing at rho = {rho:e} (from {r_prev:e}) ({how})"
+                    ),
+                });
+            }
+        }
+        previous = Some((rho, f, r));
+    }
+    Ok(())
+}
+
+#[cfg(feature = "mpfr")]
+fn check_with_intervals<C: CalibrationFunction>(c: &C, n: usize) -> Result<(), Error> {
+    use crate::scalar::Interval;
+    use rug::float::Round;
+    use rug::{Float, Rational};
+    const PREC: u32 = 64;
+    for i in 0..n {
+        let a = Rational::from((i as u64, n as u64));
+        let b = Rational::from((i as u64 + 1, n as u64));
+        let cell = Interval::new(
+            Float::with_val_round(PREC, &a, Round::Down).0,
+            Float::with_val_round(PREC, &b, Round::Up).0,
+        )
+        .expect("a <= b");
+        let f = c.f(&cell);
+        // min(2, 1/rho) >= min(2, 1/b) on the cell.
+        let bound = if b <= 0.5 {
+            Float::with_val(PREC, 2)
+        } else {
+            Float::with_val_round(PREC, Rational::from(b.recip_ref()), Round::Down).0
+        };
+        let bad_low = !f.is_valid() || *f.lo() < 1;
+        if bad_low || *f.hi() > bound {
+            let rho = if bad_low { a.to_f64() } else { b.to_f64() };
+            return Err(Error::Inadmissible {
+                rho,
+                value: if bad_low { f.lo().to_f64() } else { f.hi().to_f64() },
+                reason: format!(
+                    "the interval enclosure of f on [{}, {}] is not inside [1, min(2, 1/rho)] (checked with intervals on {n} cells)",
+                    a.to_f64(),
+                    b.to_f64()
+                ),
+            });
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn built_ins_are_admissible_and_max_is_not_invertible() {
+        for c in Calibration::ALL {
+            check_admissible(&c, AdmissibilityCheck::Grid { points: 1000 }, false).unwrap();
+        }
+        check_admissible(
+            &Calibration::Linear,
+            AdmissibilityCheck::Grid { points: 1000 },
+            true,
+        )
+        .unwrap();
+        let err = check_admissible(
+            &Calibration::Max,
+            AdmissibilityCheck::Grid { points: 1000 },
+            true,
+        )
+        .unwrap_err();
+        assert!(matches!(err, Error::NotInvertible { .. }), "{err}");
+    }
+
+    #[test]
+    fn design_counterexample_is_admissible_but_not_invertible() {
+        // DESIGN.md 2.2: f = 2 on [0, 0.3] falling to 1 by 0.31 makes rho f fall.
+        let f = FnCalibration::new("steep", |rho: f64| {
+            if rho <= 0.3 {
+                2.0
+            } else if rho >= 0.31 {
+                1.0
+            } else {
+                2.0 - (rho - 0.3) / 0.01
+            }
+        });
+        check_admissible(&f, AdmissibilityCheck::Grid { points: 1000 }, false).unwrap();
+        let err =
+            check_admissible(&f, AdmissibilityCheck::Grid { points: 1000 }, true).unwrap_err();
+        assert!(err.to_string().contains("not strictly increasing"), "{err}");
+    }
+
+    #[test]
+    fn too_large_f_is_named() {
+        let f = FnCalibration::new("three", |_| 3.0);
+        let err = check_admissible(&f, AdmissibilityCheck::Grid { points: 10 }, false).unwrap_err();
+        assert_eq!(
+            err,
+            Error::Inadmissible {
+                rho: 0.0,
+                value: 3.0,
+                reason: "f must satisfy 1 <= f(rho) <= min(2, 1/rho) (checked in f64 on a grid of 10 cells)".into()
+            }
+        );
+    }
+}

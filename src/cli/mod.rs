@@ -1,0 +1,89 @@
+//! Argument parsing and dispatch.
+
+mod extrema;
+mod output;
+mod table;
+
+use asep_oracle::Error;
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+pub use output::{Format, Table};
+
+/// Correctness oracle for ASEP-family traffic cellular automata with density calibration.
+#[derive(Parser, Debug)]
+#[command(name = "asep-oracle", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    Table(table::Args),
+    Extrema(extrema::Args),
+}
+
+/// A failure of a subcommand.
+#[derive(Debug)]
+pub enum Failure {
+    /// Bad input: exit 2.
+    BadInput(String),
+    /// What was checked does not hold: exit 1.
+    #[allow(dead_code)] // produced by `golden --check` and `certify`
+    Rejected(String),
+}
+
+impl From<Error> for Failure {
+    fn from(e: Error) -> Failure {
+        Failure::BadInput(e.to_string())
+    }
+}
+
+impl From<std::io::Error> for Failure {
+    fn from(e: std::io::Error) -> Failure {
+        Failure::BadInput(format!("i/o error: {e}"))
+    }
+}
+
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            // clap prints help/version to stdout (exit 0) and usage errors to stderr (exit 2).
+            let code = e.exit_code();
+            let _ = e.print();
+            return ExitCode::from(code as u8);
+        }
+    };
+    let result = match cli.command {
+        Command::Table(a) => table::run(a),
+        Command::Extrema(a) => extrema::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::BadInput(msg)) => {
+            eprintln!("asep-oracle: error: {msg}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Rejected(msg)) => {
+            eprintln!("asep-oracle: {msg}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+/// Parses an exact number argument.
+pub fn exact(what: &str, text: &str) -> Result<rug::Rational, Failure> {
+    Ok(asep_oracle::parse::parse_exact(what, text)?)
+}
+
+/// Parses a model name.
+pub fn model(name: &str) -> Result<asep_oracle::Model, Failure> {
+    Ok(asep_oracle::Model::from_name(name)?)
+}
+
+/// Parses a calibration name.
+pub fn calibration(name: &str) -> Result<asep_oracle::Calibration, Failure> {
+    Ok(asep_oracle::Calibration::from_name(name)?)
+}

@@ -1,0 +1,145 @@
+//! `table`: flows and velocities, calibrated and not, on a density grid.
+
+use super::{Failure, Format, Table};
+use asep_oracle::format::exact_rational;
+use asep_oracle::proved::{
+    check_digits, check_exact_inputs, nearest_f32, nearest_f64, prove, QuantityAt,
+};
+use asep_oracle::scalar::Ieee;
+use asep_oracle::{flow, Calibration, Model, Quantity};
+use rug::Rational;
+
+/// Flows and velocities, calibrated and not, at exact inputs.
+///
+/// Columns: model,p,rho,rho_ca,flow_uncal,velocity_uncal,flow_cal,velocity_cal, where
+/// flow_uncal = J(rho) (the paper's dashed curve) and flow_cal = J(rho f(rho)) (solid).
+///
+/// Example: asep-oracle table --model parallel --p 0.9 --rho 0,0.25,1/3 --digits 40
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Update rule: random-sequential, parallel, rule-184, backward-ordered,
+    /// forward-ordered, sublattice-parallel.
+    #[arg(long)]
+    model: String,
+    /// Hop probability in (0, 1], an exact decimal or fraction (rule-184: 1 only).
+    #[arg(long, default_value = "1")]
+    p: String,
+    /// Calibration: linear (f = 2 - rho, the paper's), identity, max (f = min(2, 1/rho)).
+    #[arg(long, default_value = "linear")]
+    calibration: String,
+    /// Comma-separated real-world densities in [0, 1] (exact decimals or fractions).
+    #[arg(long, conflicts_with = "points")]
+    rho: Option<String>,
+    /// Number of equally spaced densities from 0 to 1 (at least 2).
+    #[arg(long, default_value_t = 11)]
+    points: usize,
+    /// Significant digits of the mpfr scalar (1 to 1000), every one proved.
+    #[arg(long, default_value_t = 17)]
+    digits: usize,
+    /// Scalar type: mpfr (proved digits), f64 or f32 (inputs rounded to the type, the
+    /// type's shipped result printed as the shortest round-trip decimal).
+    #[arg(long, value_enum, default_value_t = Scalar::Mpfr)]
+    scalar: Scalar,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Csv)]
+    format: Format,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Scalar {
+    Mpfr,
+    F64,
+    F32,
+}
+
+pub const COLUMNS: [&str; 8] = [
+    "model",
+    "p",
+    "rho",
+    "rho_ca",
+    "flow_uncal",
+    "velocity_uncal",
+    "flow_cal",
+    "velocity_cal",
+];
+
+fn densities(args: &Args) -> Result<Vec<Rational>, Failure> {
+    match &args.rho {
+        Some(list) => list.split(',').map(|t| super::exact("rho", t)).collect(),
+        None => {
+            if args.points < 2 || args.points > 1_000_000 {
+                return Err(Failure::BadInput(format!(
+                    "points = {} is outside [2, 1000000]",
+                    args.points
+                )));
+            }
+            let n = (args.points - 1) as u64;
+            Ok((0..=n).map(|i| Rational::from((i, n))).collect())
+        }
+    }
+}
+
+pub fn run(args: Args) -> Result<(), Failure> {
+    let model = super::model(&args.model)?;
+    let calibration = super::calibration(&args.calibration)?;
+    let p = super::exact("p", &args.p)?;
+    check_digits(args.digits)?;
+    let rhos = densities(&args)?;
+    for rho in &rhos {
+        check_exact_inputs(model, rho, &p)?;
+    }
+    let mut table = Table::new(&COLUMNS);
+    for rho in &rhos {
+        let row = match args.scalar {
+            Scalar::Mpfr => proved_row(model, calibration, rho, &p, args.digits)?,
+            Scalar::F64 => ieee_row(model, calibration, nearest_f64(rho), nearest_f64(&p))?,
+            Scalar::F32 => ieee_row(model, calibration, nearest_f32(rho), nearest_f32(&p))?,
+        };
+        table.push(row);
+    }
+    table.print(args.format)
+}
+
+/// One row with every digit proved.
+pub fn proved_row(
+    model: Model,
+    calibration: Calibration,
+    rho: &Rational,
+    p: &Rational,
+    digits: usize,
+) -> Result<Vec<String>, Failure> {
+    let mut row = vec![
+        model.cli_name().to_string(),
+        exact_rational(p),
+        exact_rational(rho),
+    ];
+    for quantity in Quantity::TABLE {
+        let cell = QuantityAt {
+            quantity,
+            model,
+            calibration,
+            rho: rho.clone(),
+            p: p.clone(),
+        };
+        row.push(prove(&cell, digits)?.decimal);
+    }
+    Ok(row)
+}
+
+fn ieee_row<F: Ieee + Into<f64>>(
+    model: Model,
+    calibration: Calibration,
+    rho: F,
+    p: F,
+) -> Result<Vec<String>, Failure> {
+    let mut row = vec![
+        model.cli_name().to_string(),
+        super::output::shortest(p),
+        super::output::shortest(rho),
+    ];
+    for quantity in Quantity::TABLE {
+        let v = flow::shipped(quantity, model, calibration, rho, p)?;
+        row.push(super::output::shortest(v));
+    }
+    Ok(row)
+}

@@ -1,0 +1,125 @@
+//! The crate's error type.
+
+use core::fmt;
+
+/// Everything that can go wrong in the library. Every variant names the bad value.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// A number that could not be parsed (`input`), and why.
+    Parse {
+        /// What the argument was for (`"rho"`, `"p"`, ...).
+        what: String,
+        /// The text given.
+        input: String,
+        /// Why it was rejected.
+        reason: String,
+    },
+    /// A value outside its range, e.g. `rho = 1.5` or `p = 0`.
+    OutOfRange {
+        /// The quantity (`"rho"`, `"p"`, `"digits"`, ...).
+        what: String,
+        /// The value, as given.
+        value: String,
+        /// The allowed range, in words (`"[0, 1]"`).
+        range: String,
+    },
+    /// Rule 184 is the deterministic p = 1 rule; another p was given.
+    Rule184NeedsPOne {
+        /// The p given.
+        p: String,
+    },
+    /// An unknown model or calibration name.
+    Unknown {
+        /// `"model"` or `"calibration"`.
+        what: String,
+        /// The name given.
+        name: String,
+        /// The accepted names.
+        expected: String,
+    },
+    /// A calibration function that is not admissible (DESIGN.md section 2.2).
+    Inadmissible {
+        /// A density at which the condition fails.
+        rho: f64,
+        /// The value of f there (or of rho f, for the monotonicity of rho f).
+        value: f64,
+        /// Which condition fails, and how it was checked.
+        reason: String,
+    },
+    /// The calibration map has no inverse at this CA density.
+    NotInvertible {
+        /// The CA density.
+        rho_ca: String,
+        /// Why.
+        reason: String,
+    },
+    /// A ring that cannot exist or cannot be run (`N > L`, odd `L` for the
+    /// sublattice rule, ...).
+    BadRing {
+        /// What is wrong, with the values.
+        reason: String,
+    },
+    /// A request the library cannot serve as asked (for example a precision it could
+    /// not reach).
+    Unsupported {
+        /// What, with the values.
+        reason: String,
+    },
+    /// Malformed input data (CSV and the like).
+    Data {
+        /// What is wrong and where.
+        reason: String,
+    },
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Error::Parse {
+                what,
+                input,
+                reason,
+            } => write!(f, "cannot read {what} = {input:?}: {reason}"),
+            Error::OutOfRange { what, value, range } => {
+                write!(f, "{what} = {value} is outside {range}")
+            }
+            Error::Rule184NeedsPOne { p } => write!(
+                f,
+                "rule-184 is deterministic (p = 1); p = {p} was given (use parallel for p < 1)"
+            ),
+            Error::Unknown {
+                what,
+                name,
+                expected,
+            } => write!(f, "unknown {what} {name:?}; expected one of: {expected}"),
+            Error::Inadmissible { rho, value, reason } => {
+                write!(
+                    f,
+                    "inadmissible calibration at rho = {rho:e} (value {value:e}): {reason}"
+                )
+            }
+            Error::NotInvertible { rho_ca, reason } => {
+                write!(
+                    f,
+                    "the calibration has no inverse at rho_ca = {rho_ca}: {reason}"
+                )
+            }
+            Error::BadRing { reason } => write!(f, "bad ring: {reason}"),
+            Error::Unsupported { reason } => write!(f, "unsupported: {reason}"),
+            Error::Data { reason } => write!(f, "bad data: {reason}"),
+        }
+    }
+}
+
+impl std::error::Error for Error {}
+
+impl Error {
+    pub(crate) fn out_of_range(what: &str, value: impl fmt::Display, range: &str) -> Error {
+        Error::OutOfRange {
+            what: what.to_string(),
+            value: value.to_string(),
+            range: range.to_string(),
+        }
+    }
+}

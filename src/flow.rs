@@ -1,0 +1,234 @@
+//! The quantities of the tables, each one generic formula, and the shipped `f32`/`f64`
+//! entry points that evaluate it in the wide working type and round once.
+//!
+//! # Formula
+//! With `r = rho_ca = rho f(rho)` (DESIGN.md section 2.2):
+//! - `flow_uncal = J(rho)`, `velocity_uncal = v(rho) = J(rho)/rho` (the paper's dashed
+//!   curves);
+//! - `flow_cal = Q(rho) = J(rho f(rho))`, `velocity_cal = v_rw(rho) = v_ca(r) f(rho)` (solid
+//!   curves), never `Q / rho` (at `rho = 2^-1074` that would give 2 instead of 1.8 for the
+//!   random-sequential rule at p = 0.9).
+
+use crate::calibration::{Calibration, CalibrationFunction, Density};
+use crate::error::Error;
+use crate::models::Model;
+use crate::scalar::{Ieee, Real};
+
+/// A column of the flow tables, as a function of `(rho, p)`; [`Quantity::RhoRw`] is
+/// the inverse calibration and reads its first argument as `rho_ca`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Quantity {
+    /// `rho_ca = rho f(rho)`.
+    RhoCa,
+    /// `rho_rw(rho_ca)`, the inverse calibration.
+    RhoRw,
+    /// `J(rho)`.
+    FlowUncal,
+    /// `J(rho) / rho`.
+    VelocityUncal,
+    /// `J(rho f(rho))`.
+    FlowCal,
+    /// `v_ca(rho f(rho)) f(rho)`.
+    VelocityCal,
+}
+
+impl Quantity {
+    /// The table columns, in order.
+    pub const TABLE: [Quantity; 5] = [
+        Quantity::RhoCa,
+        Quantity::FlowUncal,
+        Quantity::VelocityUncal,
+        Quantity::FlowCal,
+        Quantity::VelocityCal,
+    ];
+    /// Every quantity.
+    pub const ALL: [Quantity; 6] = [
+        Quantity::RhoCa,
+        Quantity::RhoRw,
+        Quantity::FlowUncal,
+        Quantity::VelocityUncal,
+        Quantity::FlowCal,
+        Quantity::VelocityCal,
+    ];
+
+    /// The column name.
+    pub fn column(self) -> &'static str {
+        match self {
+            Quantity::RhoCa => "rho_ca",
+            Quantity::RhoRw => "rho_rw",
+            Quantity::FlowUncal => "flow_uncal",
+            Quantity::VelocityUncal => "velocity_uncal",
+            Quantity::FlowCal => "flow_cal",
+            Quantity::VelocityCal => "velocity_cal",
+        }
+    }
+
+    /// `true` when the value depends on the model (and on p).
+    pub fn uses_model(self) -> bool {
+        !matches!(self, Quantity::RhoCa | Quantity::RhoRw)
+    }
+
+    /// Evaluates the quantity, in the type `T`, without checking the inputs.
+    ///
+    /// [`Quantity::RhoRw`] with a non-invertible calibration point gives NaN-like
+    /// output of `T`; use [`shipped`] or check first for a typed error.
+    pub fn eval<T: Real, C: CalibrationFunction>(
+        self,
+        model: Model,
+        calibration: &C,
+        rho: &T,
+        p: &T,
+    ) -> T {
+        match self {
+            Quantity::RhoCa => calibration.density(rho).r,
+            Quantity::RhoRw => calibration
+                .least_preimage(&Density::of(rho))
+                .unwrap_or_else(|| rho.zero_like() / &rho.zero_like()),
+            Quantity::FlowUncal => model.flow(&Density::of(rho), p),
+            Quantity::VelocityUncal => model.velocity(&Density::of(rho), p),
+            Quantity::FlowCal => model.flow(&calibration.density(rho), p),
+            Quantity::VelocityCal => {
+                model.velocity(&calibration.density(rho), p) * &calibration.f(rho)
+            }
+        }
+    }
+}
+
+/// Checks `rho` (in [0, 1]) and `p` (per [`Model::check_p`]).
+///
+/// # Errors
+/// [`Error::OutOfRange`] or [`Error::Rule184NeedsPOne`], naming the value.
+pub fn check_inputs(model: Model, rho: f64, p: f64) -> Result<(), Error> {
+    if rho.is_nan() || !(0.0..=1.0).contains(&rho) {
+        return Err(Error::out_of_range("rho", rho, "[0, 1]"));
+    }
+    model.check_p(p)
+}
+
+/// A quantity in `f32` or `f64`, evaluated in [`crate::scalar::Wide`] and rounded once:
+/// within 1 ulp of the exact value at the given inputs (the accuracy contract, DESIGN.md
+/// section 3).
+///
+/// # Errors
+/// Out-of-range or NaN inputs, and `RhoRw` for `max` at `rho_ca = 1`.
+pub fn shipped<F: Ieee>(
+    quantity: Quantity,
+    model: Model,
+    calibration: Calibration,
+    rho: F,
+    p: F,
+) -> Result<F, Error> {
+    check_inputs(model, rho.to_f64_exact(), p.to_f64_exact())?;
+    let (rho_w, p_w) = (rho.to_wide(), p.to_wide());
+    let value = if quantity == Quantity::RhoRw {
+        calibration.inverse(&Density::of(&rho_w))?
+    } else {
+        quantity.eval(model, &calibration, &rho_w, &p_w)
+    };
+    Ok(F::from_wide(&value))
+}
+
+/// `J(rho)`, the non-calibrated limit flow (hops per cell per time step), within 1 ulp.
+///
+/// # Errors
+/// `rho` outside [0, 1], `p` outside (0, 1], rule-184 with `p != 1`, NaN.
+///
+/// # Examples
+/// ```
+/// use asep_oracle::{flow_limit, Model};
+/// // Random-sequential at rho = 1/2: p/4.
+/// assert_eq!(flow_limit(Model::RandomSequential, 0.5, 1.0).unwrap(), 0.25);
+/// assert!(flow_limit(Model::Parallel, 1.5, 0.9).is_err());
+/// ```
+pub fn flow_limit<F: Ieee>(model: Model, rho: F, p: F) -> Result<F, Error> {
+    shipped(Quantity::FlowUncal, model, Calibration::Identity, rho, p)
+}
+
+/// `v(rho) = J(rho)/rho` (its limit at `rho = 0`), within 1 ulp.
+///
+/// # Errors
+/// As [`flow_limit`].
+pub fn velocity_limit<F: Ieee>(model: Model, rho: F, p: F) -> Result<F, Error> {
+    shipped(
+        Quantity::VelocityUncal,
+        model,
+        Calibration::Identity,
+        rho,
+        p,
+    )
+}
+
+/// The calibrated flow `Q(rho) = J(rho f(rho))`, within 1 ulp.
+///
+/// # Errors
+/// As [`flow_limit`].
+///
+/// # Examples
+/// ```
+/// use asep_oracle::{calibrated_flow, Calibration, Model};
+/// // At rho* = 1 - 1/sqrt(2) the paper's calibration gives rho_ca = 1/2, so Q = p/4.
+/// let rho_star = 1.0 - 1.0 / 2f64.sqrt();
+/// let q = calibrated_flow(Model::RandomSequential, Calibration::Linear, rho_star, 1.0).unwrap();
+/// assert!((q - 0.25).abs() < 1e-15);
+/// ```
+pub fn calibrated_flow<F: Ieee>(
+    model: Model,
+    calibration: Calibration,
+    rho: F,
+    p: F,
+) -> Result<F, Error> {
+    shipped(Quantity::FlowCal, model, calibration, rho, p)
+}
+
+/// The calibrated velocity `v_rw(rho) = v_ca(rho f(rho)) f(rho)` in vehicle lengths per
+/// time step, within 1 ulp.
+///
+/// # Errors
+/// As [`flow_limit`].
+pub fn calibrated_velocity<F: Ieee>(
+    model: Model,
+    calibration: Calibration,
+    rho: F,
+    p: F,
+) -> Result<F, Error> {
+    shipped(Quantity::VelocityCal, model, calibration, rho, p)
+}
+
+/// `rho_ca = rho f(rho)`, within 1 ulp.
+///
+/// # Errors
+/// `rho` outside [0, 1] or NaN.
+pub fn rho_ca<F: Ieee>(calibration: Calibration, rho: F) -> Result<F, Error> {
+    let one = F::one();
+    shipped(
+        Quantity::RhoCa,
+        Model::RandomSequential,
+        calibration,
+        rho,
+        one,
+    )
+}
+
+/// The inverse calibration `rho_rw(rho_ca)`, within 1 ulp.
+///
+/// # Errors
+/// `rho_ca` outside [0, 1] or NaN; `max` at `rho_ca = 1`.
+pub fn rho_rw<F: Ieee>(calibration: Calibration, rho_ca: F) -> Result<F, Error> {
+    let one = F::one();
+    shipped(
+        Quantity::RhoRw,
+        Model::RandomSequential,
+        calibration,
+        rho_ca,
+        one,
+    )
+    .map_err(|e| match e {
+        Error::OutOfRange { value, range, .. } => Error::OutOfRange {
+            what: "rho_ca".into(),
+            value,
+            range,
+        },
+        other => other,
+    })
+}

@@ -1,0 +1,169 @@
+//! The update rules, one module ("room") each, and their registry [`Model`].
+//!
+//! Each rule module holds everything the crate knows about that rule. This file only
+//! lists them and dispatches. Conventions: `r = rho_ca`, `h = 1 - r` (computed stably by
+//! [`Density`]), `p` the hop probability; flows are per time step of the rule's own kind
+//! (DESIGN.md section 2.3).
+
+use crate::calibration::Density;
+use crate::error::Error;
+use crate::scalar::Real;
+
+pub mod backward_ordered;
+pub mod forward_ordered;
+pub mod parallel;
+pub mod random_sequential;
+pub mod rule_184;
+pub mod sublattice_parallel;
+
+/// The flow maximum of a rule in the thermodynamic limit.
+#[derive(Clone, Debug)]
+pub struct Maximum<T> {
+    /// Where: `r*` and `1 - r*`.
+    pub at: Density<T>,
+    /// `J(r*)`, or the supremum when it is not attained.
+    pub flow: T,
+    /// `false` when the supremum is only approached (ordered rules at p = 1).
+    pub attained: bool,
+}
+
+/// The thermodynamic-limit flow-density law of an update rule.
+///
+/// `flow` and `velocity` are called by [`Model`] only for `0 < r < 1` (flow) and
+/// `r < 1` (velocity): the endpoints are handled once, in [`Model::flow`] and
+/// [`Model::velocity`].
+pub trait LimitLaw {
+    /// `J(r)`, in the numerically stable form.
+    fn flow<T: Real>(d: &Density<T>, p: &T) -> T;
+    /// `v(r) = J(r) / r`, written without the division (so that `r -> 0` gives the limit).
+    fn velocity<T: Real>(d: &Density<T>, p: &T) -> T;
+    /// The textbook form of `J(r)`, for the precision benchmarks only.
+    fn flow_naive<T: Real>(r: &T, p: &T) -> T;
+    /// The closed-form maximum (DESIGN.md section 2.5).
+    fn maximum<T: Real>(p: &T) -> Maximum<T>;
+}
+
+macro_rules! registry {
+    ($($variant:ident => $module:ident :: $rule:ident, $name:literal;)*) => {
+        /// The update rules with an exact thermodynamic-limit flow.
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        #[non_exhaustive]
+        pub enum Model {
+            $(
+                #[doc = concat!("`", $name, "`: see [`", stringify!($module), "`].")]
+                $variant,
+            )*
+        }
+
+        impl Model {
+            /// Every model, in the CLI's order.
+            pub const ALL: &'static [Model] = &[$(Model::$variant),*];
+
+            /// The CLI name.
+            pub fn cli_name(self) -> &'static str {
+                match self { $(Model::$variant => $name,)* }
+            }
+
+            fn dispatch_flow<T: Real>(self, d: &Density<T>, p: &T) -> T {
+                match self { $(Model::$variant => $module::$rule::flow(d, p),)* }
+            }
+            fn dispatch_velocity<T: Real>(self, d: &Density<T>, p: &T) -> T {
+                match self { $(Model::$variant => $module::$rule::velocity(d, p),)* }
+            }
+            /// The textbook form of `J(r)` (benchmarks only: it cancels badly).
+            pub fn flow_naive<T: Real>(self, r: &T, p: &T) -> T {
+                match self { $(Model::$variant => $module::$rule::flow_naive(r, p),)* }
+            }
+            /// The closed-form maximum of `J` over `r` (DESIGN.md section 2.5).
+            pub fn maximum<T: Real>(self, p: &T) -> Maximum<T> {
+                match self { $(Model::$variant => $module::$rule::maximum(p),)* }
+            }
+        }
+    };
+}
+
+registry! {
+    RandomSequential => random_sequential::RandomSequential, "random-sequential";
+    Parallel => parallel::Parallel, "parallel";
+    Rule184 => rule_184::Rule184, "rule-184";
+    BackwardOrdered => backward_ordered::BackwardOrdered, "backward-ordered";
+    ForwardOrdered => forward_ordered::ForwardOrdered, "forward-ordered";
+    SublatticeParallel => sublattice_parallel::SublatticeParallel, "sublattice-parallel";
+}
+
+impl Model {
+    /// Parses a CLI name.
+    ///
+    /// # Errors
+    /// [`Error::Unknown`] naming the bad name and listing the good ones.
+    pub fn from_name(name: &str) -> Result<Model, Error> {
+        Model::ALL
+            .iter()
+            .copied()
+            .find(|m| m.cli_name() == name)
+            .ok_or_else(|| Error::Unknown {
+                what: "model".into(),
+                name: name.into(),
+                expected: Model::ALL
+                    .iter()
+                    .map(|m| m.cli_name())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+    }
+
+    /// `true` for the rules whose `J` is symmetric under `r <-> 1 - r`.
+    pub fn is_particle_hole_symmetric(self) -> bool {
+        !matches!(self, Model::BackwardOrdered | Model::ForwardOrdered)
+    }
+
+    /// The limit flow `J(r)` at the CA density `d`.
+    ///
+    /// # Formula
+    /// The rule's stable form (see its module); `J = 0` at `r = 0` and at `r = 1`
+    /// exactly, even where the limit `r -> 0` or `r -> 1` is not 0 (ordered rules at
+    /// p = 1: DESIGN.md section 2.3, "Endpoints").
+    pub fn flow<T: Real>(self, d: &Density<T>, p: &T) -> T {
+        if d.r.is_exact_zero() || d.h.is_exact_zero() {
+            return d.r.zero_like();
+        }
+        self.dispatch_flow(d, p)
+    }
+
+    /// The velocity `v = J / r` (hops per particle per time step).
+    ///
+    /// # Formula
+    /// The rule's form without division by `r`; at `r = 0` the free-flow limit of
+    /// `J / r` (`+inf` for forward-ordered at p = 1); `v = 0` at `r = 1`.
+    pub fn velocity<T: Real>(self, d: &Density<T>, p: &T) -> T {
+        if d.h.is_exact_zero() {
+            return d.r.zero_like();
+        }
+        self.dispatch_velocity(d, p)
+    }
+
+    /// Checks `p` for this model: `0 < p <= 1`, and `p = 1` for rule-184.
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] or [`Error::Rule184NeedsPOne`], naming `p`.
+    pub fn check_p(self, p: f64) -> Result<(), Error> {
+        if p.is_nan() || p <= 0.0 || p > 1.0 {
+            return Err(Error::out_of_range("p", p, "(0, 1]"));
+        }
+        if self == Model::Rule184 && p != 1.0 {
+            return Err(Error::Rule184NeedsPOne { p: p.to_string() });
+        }
+        Ok(())
+    }
+}
+
+impl core::fmt::Display for Model {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.cli_name())
+    }
+}
+
+/// `sqrt(1 - p)`, the quantity of every closed-form maximum.
+pub(crate) fn s_of<T: Real>(p: &T) -> T {
+    (p.one_like() - p).sqrt()
+}

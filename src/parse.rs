@@ -1,0 +1,132 @@
+//! Exact inputs: `0.9` means 9/10, `9/10` is accepted too, and so is `1e-30`
+//! (DESIGN.md section 3, "Exact inputs").
+
+use crate::error::Error;
+use rug::{Integer, Rational};
+
+/// The largest decimal exponent accepted (`1e-100000` is fine, `1e-1000000` is not).
+pub const MAX_EXPONENT: i64 = 100_000;
+
+/// Parses an exact decimal (`0.9`, `-1.5e-3`, `.25`) or a fraction of two such
+/// (`9/10`) into a rational.
+///
+/// # Errors
+/// [`Error::Parse`] naming `what` and the text: empty input, `nan`, `inf`, stray
+/// characters, a zero denominator, an exponent beyond [`MAX_EXPONENT`].
+///
+/// # Examples
+/// ```
+/// use asep_oracle::parse::parse_exact;
+/// use rug::Rational;
+/// assert_eq!(parse_exact("p", "0.9").unwrap(), Rational::from((9, 10)));
+/// assert_eq!(parse_exact("p", "9/10").unwrap(), Rational::from((9, 10)));
+/// assert!(parse_exact("p", "nan").is_err());
+/// ```
+pub fn parse_exact(what: &str, text: &str) -> Result<Rational, Error> {
+    let fail = |reason: &str| Error::Parse {
+        what: what.into(),
+        input: text.into(),
+        reason: reason.into(),
+    };
+    let t = text.trim();
+    if let Some((num, den)) = t.split_once('/') {
+        let n = parse_decimal(num.trim()).map_err(|r| fail(&r))?;
+        let d = parse_decimal(den.trim()).map_err(|r| fail(&r))?;
+        if d == 0 {
+            return Err(fail("zero denominator"));
+        }
+        return Ok(n / d);
+    }
+    parse_decimal(t).map_err(|r| fail(&r))
+}
+
+fn parse_decimal(t: &str) -> Result<Rational, String> {
+    if t.is_empty() {
+        return Err("empty".into());
+    }
+    let (negative, body) = match t.as_bytes()[0] {
+        b'-' => (true, &t[1..]),
+        b'+' => (false, &t[1..]),
+        _ => (false, t),
+    };
+    let (mantissa, exponent) = match body.find(['e', 'E']) {
+        Some(i) => (&body[..i], Some(&body[i + 1..])),
+        None => (body, None),
+    };
+    let (int_part, frac_part) = match mantissa.split_once('.') {
+        Some((a, b)) => (a, b),
+        None => (mantissa, ""),
+    };
+    if int_part.is_empty() && frac_part.is_empty() {
+        return Err("no digits (expected a decimal such as 0.9 or a fraction such as 9/10)".into());
+    }
+    if !int_part
+        .bytes()
+        .chain(frac_part.bytes())
+        .all(|b| b.is_ascii_digit())
+    {
+        return Err("not a decimal number (expected e.g. 0.9, 1e-30 or 9/10)".into());
+    }
+    let mut exp: i64 = match exponent {
+        None => 0,
+        Some(e) => {
+            let digits = e.strip_prefix(['+', '-']).unwrap_or(e);
+            if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) || digits.len() > 12
+            {
+                return Err("bad exponent".into());
+            }
+            e.parse::<i64>().map_err(|_| "bad exponent".to_string())?
+        }
+    };
+    if exp.abs() > MAX_EXPONENT {
+        return Err(format!("exponent beyond +-{MAX_EXPONENT}"));
+    }
+    let digits = format!("{int_part}{frac_part}");
+    let mut n: Integer = Integer::from_str_radix(&digits, 10).map_err(|e| e.to_string())?;
+    if negative {
+        n = -n;
+    }
+    exp -= frac_part.len() as i64;
+    let scale = Integer::from(Integer::u_pow_u(10, exp.unsigned_abs() as u32));
+    Ok(if exp >= 0 {
+        Rational::from(n * scale)
+    } else {
+        Rational::from((n, scale))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn decimals_and_fractions_are_exact() {
+        let cases: &[(&str, (i64, i64))] = &[
+            ("0.9", (9, 10)),
+            ("9/10", (9, 10)),
+            (".25", (1, 4)),
+            ("1", (1, 1)),
+            ("1e-3", (1, 1000)),
+            ("2.5E2", (250, 1)),
+            ("-0.5", (-1, 2)),
+            ("0.1/0.3", (1, 3)),
+        ];
+        for (text, (n, d)) in cases {
+            assert_eq!(
+                parse_exact("x", text).unwrap(),
+                Rational::from((*n, *d)),
+                "{text}"
+            );
+        }
+    }
+
+    #[test]
+    fn junk_is_rejected_with_its_text() {
+        for text in [
+            "", "nan", "NaN", "inf", "0.9x", "1/0", "--1", "1e", "e5", ".", "1e999999", "0x10",
+        ] {
+            let err = parse_exact("p", text).unwrap_err();
+            assert!(err.to_string().contains(&format!("{text:?}")), "{err}");
+        }
+    }
+}

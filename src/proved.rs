@@ -1,0 +1,207 @@
+//! Proved digits (DESIGN.md section 3): evaluate a generic formula exactly when it is
+//! rational, otherwise in [`Interval`] arithmetic at rising precision until both ends of
+//! the enclosure round to the same decimal digits and the same `f64` (Ziv's strategy).
+//! A value on a rounding boundary is always caught by the exact evaluation, so the loop
+//! only ever runs for irrational values, for which it terminates.
+
+use crate::calibration::Calibration;
+use crate::error::Error;
+use crate::flow::Quantity;
+use crate::format::{decimal_from_digits, exact_rational, round_significant, terminating_digits};
+use crate::models::Model;
+use crate::scalar::{Exact, Interval, Real};
+use rug::float::Round;
+use rug::{Float, Rational};
+
+/// The largest number of significant digits the crate will prove.
+pub const MAX_DIGITS: usize = 1000;
+/// The precision at which the Ziv loop gives up (never reached for the built-in
+/// formulas at up to [`MAX_DIGITS`] digits).
+pub const MAX_BITS: u32 = 1 << 18;
+
+/// A formula of rational inputs, generic over the scalar type.
+pub trait Formula {
+    /// Evaluates the formula in `T`, with `lift` turning each exact input into `T`.
+    fn eval<T: Real>(&self, lift: &dyn Fn(&Rational) -> T) -> T;
+}
+
+/// A proved value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Proved {
+    /// The value to the requested significant digits, every digit proved; exact values
+    /// that terminate within those digits are printed exactly (trailing zeros dropped);
+    /// `0` for zero, `inf` for `+inf`.
+    pub decimal: String,
+    /// The correctly rounded `f64`.
+    pub nearest_f64: f64,
+    /// `true` when the value was computed exactly (a rational or an infinity).
+    pub exact: bool,
+    /// The exact rational value, when there is one.
+    pub rational: Option<Rational>,
+    /// The interval precision that decided the value (0 when exact).
+    pub bits: u32,
+}
+
+/// The `f64` nearest to `q` (ties to even), subnormals and overflow included.
+pub fn nearest_f64(q: &Rational) -> f64 {
+    let (mut f, o) = Float::with_val_round(53, q, Round::Nearest);
+    f.subnormalize_ieee_round(o, Round::Nearest);
+    f.to_f64()
+}
+
+/// The `f32` nearest to `q` (ties to even), subnormals and overflow included.
+pub fn nearest_f32(q: &Rational) -> f32 {
+    let (mut f, o) = Float::with_val_round(24, q, Round::Nearest);
+    f.subnormalize_ieee_round(o, Round::Nearest);
+    f.to_f32()
+}
+
+/// Checks a requested number of digits.
+///
+/// # Errors
+/// [`Error::OutOfRange`] unless `1 <= digits <= MAX_DIGITS`.
+pub fn check_digits(digits: usize) -> Result<(), Error> {
+    if !(1..=MAX_DIGITS).contains(&digits) {
+        return Err(Error::out_of_range(
+            "digits",
+            digits,
+            &format!("[1, {MAX_DIGITS}]"),
+        ));
+    }
+    Ok(())
+}
+
+fn from_exact_rational(q: Rational, digits: usize) -> Proved {
+    let nearest = nearest_f64(&q);
+    let decimal = if q == 0 {
+        "0".to_string()
+    } else {
+        match terminating_digits(&q) {
+            Some((neg, s, exp)) if s.len() <= digits => decimal_from_digits(neg, &s, exp),
+            _ => {
+                let (neg, s, exp) = round_significant(&q, digits);
+                decimal_from_digits(neg, &s, exp)
+            }
+        }
+    };
+    Proved {
+        decimal,
+        nearest_f64: nearest,
+        exact: true,
+        rational: Some(q),
+        bits: 0,
+    }
+}
+
+fn digits_of(x: &Float, digits: usize) -> Option<(bool, String, i32)> {
+    let (neg, s, exp) = x.to_sign_string_exp_round(10, Some(digits), Round::Nearest);
+    exp.map(|e| (neg, s, e))
+}
+
+/// Proves `digits` significant digits and the correctly rounded `f64` of `formula`.
+///
+/// # Errors
+/// [`Error::OutOfRange`] for `digits`; [`Error::Unsupported`] when the value is
+/// undefined (0/0) or not decided by [`MAX_BITS`].
+pub fn prove<F: Formula>(formula: &F, digits: usize) -> Result<Proved, Error> {
+    check_digits(digits)?;
+    match formula.eval(&|q: &Rational| Exact::new(q.clone())) {
+        Exact::Rational(q) => return Ok(from_exact_rational(q, digits)),
+        Exact::Infinite(positive) => {
+            return Ok(Proved {
+                decimal: if positive { "inf" } else { "-inf" }.into(),
+                nearest_f64: if positive {
+                    f64::INFINITY
+                } else {
+                    f64::NEG_INFINITY
+                },
+                exact: true,
+                rational: None,
+                bits: 0,
+            })
+        }
+        Exact::Undefined => {
+            return Err(Error::Unsupported {
+                reason: "the value is undefined (0/0) at these inputs".into(),
+            })
+        }
+        Exact::Irrational => {}
+    }
+    let mut bits = ((digits as f64) * core::f64::consts::LOG2_10) as u32 + 32;
+    bits = bits.max(64);
+    while bits <= MAX_BITS {
+        let iv = formula.eval(&|q: &Rational| Interval::from_rational(bits, q));
+        if iv.is_valid() {
+            let (lo, hi) = (digits_of(iv.lo(), digits), digits_of(iv.hi(), digits));
+            let (flo, fhi) = (iv.lo().to_f64(), iv.hi().to_f64());
+            if let (Some((neg, s, exp)), true) = (lo.clone(), lo == hi && flo == fhi) {
+                return Ok(Proved {
+                    decimal: decimal_from_digits(neg, &s, exp as i64),
+                    nearest_f64: flo,
+                    exact: false,
+                    rational: None,
+                    bits,
+                });
+            }
+        }
+        bits *= 2;
+    }
+    Err(Error::Unsupported {
+        reason: format!("the value was not decided at {MAX_BITS} bits"),
+    })
+}
+
+/// One cell of a flow table: a [`Quantity`] of a model and calibration at exact
+/// `(rho, p)`.
+#[derive(Clone, Debug)]
+pub struct QuantityAt {
+    /// The column.
+    pub quantity: Quantity,
+    /// The update rule.
+    pub model: Model,
+    /// The calibration.
+    pub calibration: Calibration,
+    /// `rho` (or `rho_ca` for [`Quantity::RhoRw`]), exactly.
+    pub rho: Rational,
+    /// `p`, exactly.
+    pub p: Rational,
+}
+
+impl Formula for QuantityAt {
+    fn eval<T: Real>(&self, lift: &dyn Fn(&Rational) -> T) -> T {
+        self.quantity.eval(
+            self.model,
+            &self.calibration,
+            &lift(&self.rho),
+            &lift(&self.p),
+        )
+    }
+}
+
+/// Checks exact inputs of the flow formulas: `rho` in [0, 1], `p` in (0, 1], `p = 1`
+/// for rule-184.
+///
+/// # Errors
+/// [`Error::OutOfRange`] or [`Error::Rule184NeedsPOne`], naming the value exactly.
+pub fn check_exact_inputs(model: Model, rho: &Rational, p: &Rational) -> Result<(), Error> {
+    if *rho < 0 || *rho > 1 {
+        return Err(Error::out_of_range("rho", exact_rational(rho), "[0, 1]"));
+    }
+    check_exact_p(model, p)
+}
+
+/// Checks an exact `p`: in (0, 1], and 1 for rule-184.
+///
+/// # Errors
+/// [`Error::OutOfRange`] or [`Error::Rule184NeedsPOne`], naming the value exactly.
+pub fn check_exact_p(model: Model, p: &Rational) -> Result<(), Error> {
+    if *p <= 0 || *p > 1 {
+        return Err(Error::out_of_range("p", exact_rational(p), "(0, 1]"));
+    }
+    if model == Model::Rule184 && *p != 1 {
+        return Err(Error::Rule184NeedsPOne {
+            p: exact_rational(p),
+        });
+    }
+    Ok(())
+}

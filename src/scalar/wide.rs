@@ -1,0 +1,374 @@
+//! [`Wide`]: a double-double with a separate binary exponent.
+//!
+//! A value is `(hi + lo) * 2^e` with `hi = fl(hi + lo)` and `0.5 <= |hi| < 1` (or
+//! `hi` zero, infinite or NaN, with `e = 0`). The pair `(hi, lo)` carries about 106
+//! bits and the exponent is an `i32`, so nothing underflows or overflows inside a
+//! formula: this is the "rescale there" of DESIGN.md section 3, since a plain
+//! double-double is not error-free near underflow. The arithmetic is the classic
+//! error-free transformations (Knuth's TwoSum, `fma`-based TwoProd; Dekker 1971,
+//! Hida-Li-Bailey 2001), each operation accurate to a few units of 2^-104.
+
+use super::Real;
+use core::cmp::Ordering;
+use core::ops::{Add, Div, Mul, Neg, Sub};
+
+/// Scaled double-double: `(hi + lo) * 2^e`, about 106 significant bits, unbounded
+/// exponent range. The working type of the shipped `f32`/`f64` formulas.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Wide {
+    hi: f64,
+    lo: f64,
+    e: i32,
+}
+
+#[inline]
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
+#[inline]
+fn quick_two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    (s, b - (s - a))
+}
+
+#[inline]
+fn two_prod(a: f64, b: f64) -> (f64, f64) {
+    let p = a * b;
+    (p, a.mul_add(b, -p))
+}
+
+/// `2^k` for `-1022 <= k <= 1023`, exactly.
+#[inline]
+fn pow2(k: i32) -> f64 {
+    debug_assert!((-1022..=1023).contains(&k));
+    f64::from_bits(((k + 1023) as u64) << 52)
+}
+
+/// `x * 2^k` for a normal `x` of magnitude in [2^-4, 2^4] and any `k`, with a single
+/// rounding (to the subnormal grid, to 0 or to infinity) only at the very end.
+fn ldexp(x: f64, k: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    if k > 1023 {
+        if k > 1100 {
+            return x * f64::INFINITY;
+        }
+        return x * pow2(1023) * pow2(k - 1023);
+    }
+    if k >= -1022 {
+        return x * pow2(k);
+    }
+    if k < -1100 {
+        return x * 0.0;
+    }
+    // x * 2^(k + 600) is normal and exact; the final product rounds once.
+    x * pow2(k + 600) * pow2(-600)
+}
+
+/// The binary exponent `k` with `|x| = m 2^k`, `0.5 <= m < 1`, for a normal `x`.
+#[inline]
+fn exponent(x: f64) -> i32 {
+    ((x.to_bits() >> 52) & 0x7ff) as i32 - 1022
+}
+
+impl Wide {
+    fn special(x: f64) -> Wide {
+        Wide {
+            hi: x,
+            lo: 0.0,
+            e: 0,
+        }
+    }
+
+    /// Builds `(hi + lo) 2^e` from an unnormalised pair whose parts are normal or zero.
+    fn normalise(hi: f64, lo: f64, e: i32) -> Wide {
+        let (hi, lo) = quick_two_sum(hi, lo);
+        if hi == 0.0 || !hi.is_finite() {
+            return Wide::special(hi);
+        }
+        let k = exponent(hi);
+        // 2^-k in two exact factors: k reaches 1024 for f64::MAX.
+        let (k1, k2) = (-k / 2, -k - (-k / 2));
+        Wide {
+            hi: hi * pow2(k1) * pow2(k2),
+            lo: lo * pow2(k1) * pow2(k2),
+            e: e + k,
+        }
+    }
+
+    /// The `f64` `x`, exactly (subnormals included).
+    pub fn from_f64(x: f64) -> Wide {
+        if x == 0.0 || !x.is_finite() {
+            return Wide::special(x);
+        }
+        if x.abs() < f64::MIN_POSITIVE {
+            return Wide::normalise(x * pow2(600), 0.0, -600);
+        }
+        Wide::normalise(x, 0.0, 0)
+    }
+
+    /// Rounds to the nearest `f64` when the result is normal; within 1 ulp (faithful)
+    /// when it is subnormal; `±inf` beyond the largest finite `f64`.
+    pub fn to_f64(&self) -> f64 {
+        if self.hi == 0.0 || !self.hi.is_finite() {
+            return self.hi;
+        }
+        // hi = fl(hi + lo), so hi * 2^e is the correctly rounded value in the normal
+        // range; in the subnormal range the extra rounding adds at most |lo| 2^e,
+        // which is below half the subnormal spacing.
+        ldexp(self.hi, self.e)
+    }
+
+    /// The exponent-free pair of a finite non-zero value scaled by `2^-shift`.
+    fn shifted(&self, shift: i32) -> (f64, f64) {
+        (ldexp(self.hi, -shift), ldexp(self.lo, -shift))
+    }
+
+    fn is_special(&self) -> bool {
+        self.hi == 0.0 || !self.hi.is_finite()
+    }
+
+    fn add_wide(a: Wide, b: Wide) -> Wide {
+        if a.hi == 0.0 {
+            return b;
+        }
+        if b.hi == 0.0 {
+            return a;
+        }
+        if !a.hi.is_finite() || !b.hi.is_finite() {
+            return Wide::special(a.hi + b.hi);
+        }
+        let (x, y) = if a.e >= b.e { (a, b) } else { (b, a) };
+        let d = x.e - y.e;
+        if d > 220 {
+            // |y| < 2^-219 |x|: far below the 2^-106 resolution of x.
+            return x;
+        }
+        let (yh, yl) = y.shifted(d);
+        let (s, e1) = two_sum(x.hi, yh);
+        let (t, f) = two_sum(x.lo, yl);
+        let (s, e2) = quick_two_sum(s, e1 + t);
+        let (s, e3) = quick_two_sum(s, e2 + f);
+        if s == 0.0 {
+            return Wide::special(0.0);
+        }
+        Wide::normalise(s, e3, x.e)
+    }
+
+    fn mul_wide(a: Wide, b: Wide) -> Wide {
+        if a.is_special() || b.is_special() {
+            return Wide::special(a.hi * b.hi);
+        }
+        let (p, e) = two_prod(a.hi, b.hi);
+        let e = e + (a.hi * b.lo + a.lo * b.hi);
+        Wide::normalise(p, e, a.e + b.e)
+    }
+
+    fn div_wide(a: Wide, b: Wide) -> Wide {
+        if a.is_special() || b.is_special() {
+            return Wide::special(a.hi / b.hi);
+        }
+        // Long division in three steps (Hida, Li, Bailey 2001, "accurate" division).
+        let q1 = a.hi / b.hi;
+        let (r_hi, r_lo) = sub_pair((a.hi, a.lo), mul_pair_f64((b.hi, b.lo), q1));
+        let q2 = r_hi / b.hi;
+        let (r_hi, r_lo2) = sub_pair((r_hi, r_lo), mul_pair_f64((b.hi, b.lo), q2));
+        let q3 = r_hi / b.hi;
+        let _ = r_lo2;
+        let (q1, q2) = quick_two_sum(q1, q2);
+        let (hi, lo) = add_pair_f64((q1, q2), q3);
+        Wide::normalise(hi, lo, a.e - b.e)
+    }
+
+    fn sqrt_wide(a: Wide) -> Wide {
+        if a.hi == 0.0 {
+            return a;
+        }
+        if a.hi < 0.0 || !a.hi.is_finite() {
+            return Wide::special(a.hi.sqrt());
+        }
+        // Make the exponent even, then one Newton step on the f64 square root.
+        let (mut hi, mut lo, mut e) = (a.hi, a.lo, a.e);
+        if e % 2 != 0 {
+            hi *= 2.0;
+            lo *= 2.0;
+            e -= 1;
+        }
+        let x = hi.sqrt();
+        let (sq_hi, sq_lo) = two_prod(x, x);
+        let (r_hi, r_lo) = sub_pair((hi, lo), (sq_hi, sq_lo));
+        let corr = (r_hi + r_lo) / (2.0 * x);
+        Wide::normalise(x, corr, e / 2)
+    }
+}
+
+fn add_pair_f64(a: (f64, f64), b: f64) -> (f64, f64) {
+    let (s, e) = two_sum(a.0, b);
+    quick_two_sum(s, e + a.1)
+}
+
+fn mul_pair_f64(a: (f64, f64), b: f64) -> (f64, f64) {
+    let (p, e) = two_prod(a.0, b);
+    quick_two_sum(p, e + a.1 * b)
+}
+
+fn sub_pair(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
+    let (s, e) = two_sum(a.0, -b.0);
+    let (t, f) = two_sum(a.1, -b.1);
+    let (s, e) = quick_two_sum(s, e + t);
+    quick_two_sum(s, e + f)
+}
+
+impl Add for Wide {
+    type Output = Wide;
+    fn add(self, rhs: Wide) -> Wide {
+        Wide::add_wide(self, rhs)
+    }
+}
+impl Sub for Wide {
+    type Output = Wide;
+    fn sub(self, rhs: Wide) -> Wide {
+        Wide::add_wide(self, -rhs)
+    }
+}
+impl Mul for Wide {
+    type Output = Wide;
+    fn mul(self, rhs: Wide) -> Wide {
+        Wide::mul_wide(self, rhs)
+    }
+}
+impl Div for Wide {
+    type Output = Wide;
+    fn div(self, rhs: Wide) -> Wide {
+        Wide::div_wide(self, rhs)
+    }
+}
+impl<'a> Add<&'a Wide> for Wide {
+    type Output = Wide;
+    fn add(self, rhs: &'a Wide) -> Wide {
+        self + *rhs
+    }
+}
+impl<'a> Sub<&'a Wide> for Wide {
+    type Output = Wide;
+    fn sub(self, rhs: &'a Wide) -> Wide {
+        self - *rhs
+    }
+}
+impl<'a> Mul<&'a Wide> for Wide {
+    type Output = Wide;
+    fn mul(self, rhs: &'a Wide) -> Wide {
+        self * *rhs
+    }
+}
+impl<'a> Div<&'a Wide> for Wide {
+    type Output = Wide;
+    fn div(self, rhs: &'a Wide) -> Wide {
+        self / *rhs
+    }
+}
+impl Neg for Wide {
+    type Output = Wide;
+    fn neg(self) -> Wide {
+        Wide {
+            hi: -self.hi,
+            lo: -self.lo,
+            e: self.e,
+        }
+    }
+}
+
+impl Real for Wide {
+    fn int(&self, n: i32) -> Self {
+        Wide::from_f64(n as f64)
+    }
+    fn f64_like(&self, x: f64) -> Self {
+        Wide::from_f64(x)
+    }
+    fn sqrt(self) -> Self {
+        Wide::sqrt_wide(self)
+    }
+    fn min(self, other: Self) -> Self {
+        match self.cmp_real(&other) {
+            Some(Ordering::Greater) => other,
+            Some(_) => self,
+            None => Wide::special(f64::NAN),
+        }
+    }
+    fn max(self, other: Self) -> Self {
+        match self.cmp_real(&other) {
+            Some(Ordering::Less) => other,
+            Some(_) => self,
+            None => Wide::special(f64::NAN),
+        }
+    }
+    fn sign(&self) -> Option<Ordering> {
+        self.hi.partial_cmp(&0.0)
+    }
+    fn to_f64_approx(&self) -> f64 {
+        self.to_f64()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_trips_every_kind_of_f64() {
+        let cases = [
+            0.0,
+            1.0,
+            -1.5,
+            f64::MIN_POSITIVE,
+            f64::from_bits(1),
+            f64::MAX,
+            0.1,
+            1e-310,
+            f64::INFINITY,
+        ];
+        for x in cases {
+            assert_eq!(Wide::from_f64(x).to_f64(), x, "{x:e}");
+        }
+    }
+
+    #[test]
+    fn products_far_below_f64_range_keep_their_digits() {
+        // 2^-1074 * 2^-1074 * 2^2148 = 1 exactly: no underflow inside.
+        let tiny = Wide::from_f64(f64::from_bits(1));
+        let big = Wide::from_f64(2f64.powi(1000));
+        let x = tiny * tiny * big * big * Wide::from_f64(2f64.powi(148));
+        assert_eq!(x.to_f64(), 1.0);
+    }
+
+    #[test]
+    fn one_third_is_accurate_to_106_bits() {
+        let third = Wide::from_f64(1.0) / Wide::from_f64(3.0);
+        let back = third * Wide::from_f64(3.0) - Wide::from_f64(1.0);
+        assert!(back.to_f64().abs() < 2f64.powi(-104), "{:e}", back.to_f64());
+    }
+
+    #[test]
+    fn sqrt_two_squared_is_two() {
+        let r = Wide::from_f64(2.0).sqrt();
+        let err = r * r - Wide::from_f64(2.0);
+        assert!(err.to_f64().abs() < 2f64.powi(-102));
+    }
+
+    #[test]
+    fn overflow_and_division_by_zero_give_infinity() {
+        let big = Wide::from_f64(f64::MAX);
+        assert_eq!((big * Wide::from_f64(2.0)).to_f64(), f64::INFINITY);
+        assert_eq!(
+            (Wide::from_f64(1.0) / Wide::from_f64(0.0)).to_f64(),
+            f64::INFINITY
+        );
+        assert!((Wide::from_f64(0.0) / Wide::from_f64(0.0))
+            .to_f64()
+            .is_nan());
+    }
+}
