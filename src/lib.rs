@@ -38,6 +38,7 @@ pub mod parse;
 #[cfg(feature = "mpfr")]
 pub mod proved;
 pub mod scalar;
+pub mod units;
 
 pub use calibration::{Calibration, CalibrationFunction, Density};
 pub use error::Error;
