@@ -23,7 +23,7 @@ pub struct Args {
     #[arg(long)]
     model: String,
     /// Hop probability in (0, 1], an exact decimal or fraction.
-    #[arg(long, default_value = "1")]
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
     p: String,
     /// Calibration: linear, identity or max.
     #[arg(long, default_value = "linear")]

@@ -22,13 +22,13 @@ pub struct Args {
     #[arg(long)]
     model: String,
     /// Hop probability in (0, 1], an exact decimal or fraction (rule-184: 1 only).
-    #[arg(long, default_value = "1")]
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
     p: String,
     /// Calibration: linear (f = 2 - rho, the paper's), identity, max (f = min(2, 1/rho)).
     #[arg(long, default_value = "linear")]
     calibration: String,
     /// Comma-separated real-world densities in [0, 1] (exact decimals or fractions).
-    #[arg(long, conflicts_with = "points")]
+    #[arg(long, conflicts_with = "points", allow_hyphen_values = true)]
     rho: Option<String>,
     /// Number of equally spaced densities from 0 to 1 (at least 2).
     #[arg(long, default_value_t = 11)]
