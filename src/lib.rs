@@ -32,6 +32,8 @@ pub mod error;
 pub mod extrema;
 pub mod flow;
 pub mod format;
+#[cfg(feature = "mpfr")]
+pub mod golden;
 pub mod models;
 #[cfg(feature = "mpfr")]
 pub mod parse;

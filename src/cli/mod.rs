@@ -1,6 +1,7 @@
 //! Argument parsing and dispatch.
 
 mod extrema;
+mod golden;
 mod output;
 mod table;
 
@@ -22,6 +23,7 @@ struct Cli {
 enum Command {
     Table(table::Args),
     Extrema(extrema::Args),
+    Golden(golden::Args),
 }
 
 /// A failure of a subcommand.
@@ -30,7 +32,6 @@ pub enum Failure {
     /// Bad input: exit 2.
     BadInput(String),
     /// What was checked does not hold: exit 1.
-    #[allow(dead_code)] // produced by `golden --check` and `certify`
     Rejected(String),
 }
 
@@ -59,6 +60,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Table(a) => table::run(a),
         Command::Extrema(a) => extrema::run(a),
+        Command::Golden(a) => golden::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,43 @@
+//! `golden`: write or verify the golden tables.
+
+use super::Failure;
+use asep_oracle::golden;
+use std::path::PathBuf;
+
+/// Write the golden tables (--out DIR) or verify a directory against freshly computed
+/// values (--check DIR: exit 1 naming the first differing cell).
+///
+/// Example: asep-oracle golden --check golden
+#[derive(clap::Args, Debug)]
+#[group(required = true, multiple = false)]
+pub struct Args {
+    /// Directory to write the tables into (created if missing).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Directory to verify.
+    #[arg(long)]
+    check: Option<PathBuf>,
+}
+
+pub fn run(args: Args) -> Result<(), Failure> {
+    let start = std::time::Instant::now();
+    let files = golden::generate()?;
+    if let Some(dir) = args.out {
+        golden::write(&dir, &files)?;
+        eprintln!(
+            "wrote {} files to {} in {:.1} s",
+            files.len(),
+            dir.display(),
+            start.elapsed().as_secs_f64()
+        );
+        return Ok(());
+    }
+    let dir = args.check.expect("clap requires --out or --check");
+    match golden::check(&dir, &files)? {
+        None => {
+            eprintln!("{}: all {} files match", dir.display(), files.len());
+            Ok(())
+        }
+        Some(m) => Err(Failure::Rejected(format!("golden mismatch: {m}"))),
+    }
+}

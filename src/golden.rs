@@ -1,0 +1,420 @@
+//! Golden tables (DESIGN.md section 5): flows and velocities, calibrated and not, with
+//! 40 proved significant digits and the correctly rounded `f64` as a hex float, for other
+//! implementations to test against.
+//!
+//! Every cell comes from [`crate::proved::prove`]: the exact rational when the value is
+//! rational (so values on a rounding boundary are printed exactly), else an interval
+//! enclosure narrowed until both ends round to the printed digits and to the same `f64`.
+//! Nothing depends on the platform's libm, so regeneration is byte-identical everywhere.
+
+use crate::calibration::Calibration;
+use crate::error::Error;
+use crate::extrema::closed_form;
+use crate::flow::Quantity;
+use crate::format::{exact_rational, hex_float};
+use crate::models::Model;
+use crate::parse::parse_exact;
+use crate::proved::{prove, Formula, Proved, QuantityAt};
+use crate::scalar::Real;
+use rug::Rational;
+use std::path::Path;
+
+/// Significant digits of every golden decimal.
+pub const DIGITS: usize = 40;
+
+/// The hop probabilities of the flow tables (rule-184 has only p = 1).
+pub const P_VALUES: [&str; 6] = ["0.1", "0.25", "0.5", "0.75", "0.9", "1"];
+
+/// rho* = 1 - 1/sqrt(2) rounded to 50 digits: the decimal actually used as an input.
+pub const RHO_STAR_INPUT: &str = "0.29289321881345247559915563789515096071516406231153";
+
+/// The density grid: `k/100` for `k = 0..=100`, plus [`RHO_STAR_INPUT`] and points close
+/// to 0 and 1 (`1e-3, 1e-6, 1e-10, 1e-30, 1e-300` and one minus the first four), sorted.
+pub fn density_grid() -> Vec<(String, Rational)> {
+    let mut v: Vec<(String, Rational)> = (0..=100u32)
+        .map(|k| {
+            let q = Rational::from((k, 100u32));
+            (exact_rational(&q), q)
+        })
+        .collect();
+    let extra = [
+        RHO_STAR_INPUT,
+        "1e-3",
+        "1e-6",
+        "1e-10",
+        "1e-30",
+        "1e-300",
+        "0.999",
+        "0.999999",
+        "0.9999999999",
+        "0.999999999999999999999999999999",
+    ];
+    for t in extra {
+        let q = parse_exact("rho", t).expect("grid constants parse");
+        v.push((exact_rational(&q), q));
+    }
+    v.sort_by(|a, b| a.1.cmp(&b.1));
+    v
+}
+
+/// One generated file: a path relative to the golden directory, and its bytes.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GoldenFile {
+    /// Path relative to the golden directory, with `/` separators.
+    pub path: String,
+    /// Contents.
+    pub contents: String,
+}
+
+fn csv_line(cells: &[String]) -> String {
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .from_writer(Vec::new());
+    w.write_record(cells).expect("in-memory");
+    String::from_utf8(w.into_inner().expect("in-memory")).expect("utf-8")
+}
+
+fn push_proved(row: &mut Vec<String>, v: &Proved) {
+    row.push(v.decimal.clone());
+    row.push(hex_float(v.nearest_f64));
+}
+
+/// The columns of a flow table.
+pub const FLOW_COLUMNS: [&str; 15] = [
+    "model",
+    "p",
+    "rho",
+    "rho_f64",
+    "rho_ca",
+    "rho_ca_f64",
+    "flow_uncal",
+    "flow_uncal_f64",
+    "velocity_uncal",
+    "velocity_uncal_f64",
+    "flow_cal",
+    "flow_cal_f64",
+    "velocity_cal",
+    "velocity_cal_f64",
+    "exact",
+];
+
+/// The file name of a flow table: `flow/<model>_p<p>.csv`.
+pub fn flow_table_path(model: Model, p: &str) -> String {
+    format!("flow/{}_p{}.csv", model.cli_name(), p)
+}
+
+/// The flow table of one model at one p with the paper's calibration.
+///
+/// The `exact` column lists the columns whose value is exactly rational and printed
+/// exactly when it terminates within 40 digits (`all`, `none`, or names joined by `;`).
+///
+/// # Errors
+/// Only if a value cannot be proved (never for the built-in grid).
+pub fn flow_table(model: Model, p_text: &str) -> Result<String, Error> {
+    let p = parse_exact("p", p_text)?;
+    let mut out = csv_line(&FLOW_COLUMNS.map(String::from));
+    for (rho_text, rho) in density_grid() {
+        let mut row = vec![model.cli_name().to_string(), exact_rational(&p), rho_text];
+        row.push(hex_float(crate::proved::nearest_f64(&rho)));
+        let mut exact = Vec::new();
+        for quantity in Quantity::TABLE {
+            let cell = QuantityAt {
+                quantity,
+                model,
+                calibration: Calibration::Linear,
+                rho: rho.clone(),
+                p: p.clone(),
+            };
+            let v = prove(&cell, DIGITS)?;
+            if v.exact {
+                exact.push(quantity.column());
+            }
+            push_proved(&mut row, &v);
+        }
+        row.push(match exact.len() {
+            0 => "none".into(),
+            5 => "all".into(),
+            _ => exact.join(";"),
+        });
+        out.push_str(&csv_line(&row));
+    }
+    Ok(out)
+}
+
+/// The closed-form rho* or maximum flow, as a formula of p (for proved digits).
+struct ExtremumFormula {
+    model: Model,
+    calibration: Calibration,
+    p: Rational,
+    flow: bool,
+}
+
+impl Formula for ExtremumFormula {
+    fn eval<T: Real>(&self, lift: &dyn Fn(&Rational) -> T) -> T {
+        let e = closed_form(self.model, &self.calibration, &lift(&self.p));
+        if self.flow {
+            e.flow_max
+        } else {
+            e.rho_star
+        }
+    }
+}
+
+/// The columns of the extrema table.
+pub const EXTREMA_COLUMNS: [&str; 8] = [
+    "model",
+    "p",
+    "calibration",
+    "rho_star",
+    "rho_star_f64",
+    "flow_max",
+    "flow_max_f64",
+    "attained",
+];
+
+/// The extrema table: every model, p and calibration.
+///
+/// # Errors
+/// Only if a value cannot be proved.
+pub fn extrema_table() -> Result<String, Error> {
+    let mut out = csv_line(&EXTREMA_COLUMNS.map(String::from));
+    for &model in Model::ALL {
+        for p_text in P_VALUES {
+            if model == Model::Rule184 && p_text != "1" {
+                continue;
+            }
+            let p = parse_exact("p", p_text)?;
+            for calibration in Calibration::ALL {
+                let f = |flow| ExtremumFormula {
+                    model,
+                    calibration,
+                    p: p.clone(),
+                    flow,
+                };
+                let attained = model
+                    .maximum(&crate::scalar::Exact::new(p.clone()))
+                    .attained;
+                let mut row = vec![
+                    model.cli_name().to_string(),
+                    exact_rational(&p),
+                    calibration.cli_name().to_string(),
+                ];
+                push_proved(&mut row, &prove(&f(false), DIGITS)?);
+                push_proved(&mut row, &prove(&f(true), DIGITS)?);
+                row.push(attained.to_string());
+                out.push_str(&csv_line(&row));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// Every golden file except the manifest, in a fixed order.
+///
+/// # Errors
+/// Only if a value cannot be proved.
+pub fn tables() -> Result<Vec<GoldenFile>, Error> {
+    let mut files = Vec::new();
+    for &model in Model::ALL {
+        for p in P_VALUES {
+            if model == Model::Rule184 && p != "1" {
+                continue;
+            }
+            files.push(GoldenFile {
+                path: flow_table_path(model, p),
+                contents: flow_table(model, p)?,
+            });
+        }
+    }
+    files.push(GoldenFile {
+        path: "extrema.csv".into(),
+        contents: extrema_table()?,
+    });
+    Ok(files)
+}
+
+/// The JSON manifest describing `files`.
+pub fn manifest(files: &[GoldenFile]) -> String {
+    let list: Vec<serde_json::Value> = files
+        .iter()
+        .map(|f| {
+            serde_json::json!({
+                "path": f.path,
+                "rows": f.contents.lines().count().saturating_sub(1),
+            })
+        })
+        .collect();
+    let m = serde_json::json!({
+        "crate": "asep-oracle",
+        "version": env!("CARGO_PKG_VERSION"),
+        "digits": DIGITS,
+        "precision": "every decimal has 40 significant digits, each proved by an MPFR interval enclosure with outward rounding (Ziv's strategy), or is exact: exact rationals that terminate within 40 digits are printed exactly; 0 is 0; +infinity is inf",
+        "f64_columns": "<column>_f64 is the correctly rounded (nearest, ties to even) IEEE binary64 value of the exact value, as a C99 hex float; proved by the same enclosure",
+        "inputs": "p and rho are exact decimals (0.9 means 9/10); rho* is the 50-digit decimal given in the rho column, not the irrational number",
+        "calibration": "linear: f(rho) = 2 - rho, rho_ca = rho (2 - rho) (Kanai); flow_uncal = J(rho), flow_cal = J(rho f(rho)), velocity_uncal = J(rho)/rho, velocity_cal = v_ca(rho_ca) f(rho) in vehicle lengths per time step",
+        "time_step": "per time step of each rule: random-sequential L elementary updates; parallel, rule-184, ordered and sublattice rules one full step (sublattice: both half-steps)",
+        "endpoints": "J(0) = J(1) = 0 exactly; v(0) is the limit of J/rho (inf for forward-ordered at p = 1); v(1) = 0; at p = 1 backward-ordered J -> 1 as rho -> 1 and forward-ordered J -> 1 as rho -> 0, yet J(1) = J(0) = 0",
+        "formulas": {
+            "random-sequential": "J = p r (1-r)",
+            "parallel": "J = (1 - sqrt(1 - 4 p r (1-r)))/2 = 2 p r (1-r) / (1 + sqrt((1-2r)^2 + 4 (1-p) r (1-r)))",
+            "rule-184": "J = min(r, 1-r)",
+            "backward-ordered": "J = p r (1-r) / (1 - p r)",
+            "forward-ordered": "J = p r (1-r) / (1 - p (1-r))",
+            "sublattice-parallel": "J = (2 - p - sqrt((2-p)^2 - 4 p^2 r (1-r))) / p",
+        },
+        "sources": "DESIGN.md section 2.3 and 2.5; Rajewsky, Santen, Schadschneider, Schreckenberg, J. Stat. Phys. 92 (1998) 151; Schadschneider and Schreckenberg, J. Phys. A 26 (1993) L679",
+        "files": list,
+    });
+    let mut s = serde_json::to_string_pretty(&m).expect("json");
+    s.push('\n');
+    s
+}
+
+/// Every golden file including `manifest.json`.
+///
+/// # Errors
+/// Only if a value cannot be proved.
+pub fn generate() -> Result<Vec<GoldenFile>, Error> {
+    let mut files = tables()?;
+    let m = manifest(&files);
+    files.push(GoldenFile {
+        path: "manifest.json".into(),
+        contents: m,
+    });
+    Ok(files)
+}
+
+/// Writes the golden files under `dir`.
+///
+/// # Errors
+/// I/O errors, as [`Error::Data`] naming the path.
+pub fn write(dir: &Path, files: &[GoldenFile]) -> Result<(), Error> {
+    for f in files {
+        let path = dir.join(&f.path);
+        if let Some(parent) = path.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| Error::Data {
+                reason: format!("cannot create {}: {e}", parent.display()),
+            })?;
+        }
+        std::fs::write(&path, &f.contents).map_err(|e| Error::Data {
+            reason: format!("cannot write {}: {e}", path.display()),
+        })?;
+    }
+    Ok(())
+}
+
+/// The first difference between a golden directory and freshly computed files.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mismatch {
+    /// The file, relative to the directory.
+    pub path: String,
+    /// 1-based line number (the header is line 1); 0 for a missing or extra file.
+    pub line: usize,
+    /// The column name, when the file is a table and the cell is known.
+    pub column: Option<String>,
+    /// The freshly computed cell or line.
+    pub expected: String,
+    /// What the directory holds.
+    pub found: String,
+}
+
+impl core::fmt::Display for Mismatch {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match (&self.column, self.line) {
+            (_, 0) => write!(f, "{}: {}", self.path, self.found),
+            (Some(c), l) => write!(
+                f,
+                "{} line {l}, column {c}: expected {:?}, found {:?}",
+                self.path, self.expected, self.found
+            ),
+            (None, l) => write!(
+                f,
+                "{} line {l}: expected {:?}, found {:?}",
+                self.path, self.expected, self.found
+            ),
+        }
+    }
+}
+
+/// Compares `dir` with `files`; `Ok(None)` when identical byte for byte.
+///
+/// # Errors
+/// [`Error::Data`] when `dir` is not a readable directory.
+pub fn check(dir: &Path, files: &[GoldenFile]) -> Result<Option<Mismatch>, Error> {
+    if !dir.is_dir() {
+        return Err(Error::Data {
+            reason: format!("{} is not a directory", dir.display()),
+        });
+    }
+    for f in files {
+        let path = dir.join(&f.path);
+        let found = match std::fs::read_to_string(&path) {
+            Ok(s) => s,
+            Err(e) => {
+                return Ok(Some(Mismatch {
+                    path: f.path.clone(),
+                    line: 0,
+                    column: None,
+                    expected: String::new(),
+                    found: format!("missing or unreadable ({e})"),
+                }))
+            }
+        };
+        if found == f.contents {
+            continue;
+        }
+        return Ok(Some(first_difference(&f.path, &f.contents, &found)));
+    }
+    Ok(None)
+}
+
+fn first_difference(path: &str, expected: &str, found: &str) -> Mismatch {
+    let header: Vec<&str> = expected.lines().next().unwrap_or("").split(',').collect();
+    let mut e_lines = expected.lines();
+    let mut f_lines = found.lines();
+    let mut line = 0;
+    loop {
+        line += 1;
+        match (e_lines.next(), f_lines.next()) {
+            (Some(a), Some(b)) if a == b => continue,
+            (Some(a), Some(b)) => {
+                let (ca, cb): (Vec<&str>, Vec<&str>) =
+                    (a.split(',').collect(), b.split(',').collect());
+                let is_table = path.ends_with(".csv");
+                if is_table {
+                    for (i, name) in header.iter().enumerate() {
+                        let (x, y) = (
+                            ca.get(i).copied().unwrap_or(""),
+                            cb.get(i).copied().unwrap_or(""),
+                        );
+                        if x != y {
+                            return Mismatch {
+                                path: path.into(),
+                                line,
+                                column: Some(name.to_string()),
+                                expected: x.into(),
+                                found: y.into(),
+                            };
+                        }
+                    }
+                }
+                return Mismatch {
+                    path: path.into(),
+                    line,
+                    column: None,
+                    expected: a.into(),
+                    found: b.into(),
+                };
+            }
+            (a, b) => {
+                return Mismatch {
+                    path: path.into(),
+                    line,
+                    column: None,
+                    expected: a.unwrap_or("<end of file>").into(),
+                    found: b.unwrap_or("<end of file>").into(),
+                }
+            }
+        }
+    }
+}
