@@ -28,6 +28,7 @@
 #![deny(missing_docs)]
 
 pub mod calibration;
+pub mod certify;
 pub mod error;
 pub mod extrema;
 pub mod flow;
