@@ -307,7 +307,7 @@ fn check_with_intervals<C: CalibrationFunction>(c: &C, n: usize) -> Result<(), E
     use crate::scalar::Interval;
     use rug::float::Round;
     use rug::{Float, Rational};
-    const PREC: u32 = 64;
+    const PREC: u32 = 128;
     for i in 0..n {
         let a = Rational::from((i as u64, n as u64));
         let b = Rational::from((i as u64 + 1, n as u64));
@@ -316,21 +316,26 @@ fn check_with_intervals<C: CalibrationFunction>(c: &C, n: usize) -> Result<(), E
             Float::with_val_round(PREC, &b, Round::Up).0,
         )
         .expect("a <= b");
+        // 1 <= f <= min(2, 1/rho)  <=>  f >= 1, f <= 2 and 1 - rho f >= 0, the last
+        // through the calibration's own (stable) 1 - rho_ca, so that a bound the map
+        // touches (rho (2 - rho) = 1 at rho = 1) is not lost to the dependency problem.
         let f = c.f(&cell);
-        // min(2, 1/rho) >= min(2, 1/b) on the cell.
-        let bound = if b <= 0.5 {
-            Float::with_val(PREC, 2)
+        let h = c.density(&cell).h;
+        let failure = if !f.is_valid() || *f.lo() < 1 {
+            Some((a.to_f64(), f.lo().to_f64(), "f >= 1"))
+        } else if *f.hi() > 2 {
+            Some((a.to_f64(), f.hi().to_f64(), "f <= 2"))
+        } else if !h.is_valid() || h.lo().is_sign_negative() && !h.lo().is_zero() {
+            Some((b.to_f64(), f.hi().to_f64(), "rho f(rho) <= 1"))
         } else {
-            Float::with_val_round(PREC, Rational::from(b.recip_ref()), Round::Down).0
+            None
         };
-        let bad_low = !f.is_valid() || *f.lo() < 1;
-        if bad_low || *f.hi() > bound {
-            let rho = if bad_low { a.to_f64() } else { b.to_f64() };
+        if let Some((rho, value, which)) = failure {
             return Err(Error::Inadmissible {
                 rho,
-                value: if bad_low { f.lo().to_f64() } else { f.hi().to_f64() },
+                value,
                 reason: format!(
-                    "the interval enclosure of f on [{}, {}] is not inside [1, min(2, 1/rho)] (checked with intervals on {n} cells)",
+                    "the interval enclosure on [{}, {}] does not prove {which} (checked with intervals on {n} cells)",
                     a.to_f64(),
                     b.to_f64()
                 ),
@@ -380,6 +385,45 @@ mod tests {
         let err =
             check_admissible(&f, AdmissibilityCheck::Grid { points: 1000 }, true).unwrap_err();
         assert!(err.to_string().contains("not strictly increasing"), "{err}");
+    }
+
+    /// A user's f written generically: 2 - rho plus a narrow bump of height 0.1 centred
+    /// at rho = 0.9 + 1/2000 (half-width 1/4000), which pushes f = 1.2 above
+    /// 1/rho = 1.11 there but vanishes at every point of a 1000-cell grid.
+    struct Bumped;
+    impl CalibrationFunction for Bumped {
+        fn name(&self) -> String {
+            "bumped".into()
+        }
+        fn f<T: Real>(&self, rho: &T) -> T {
+            let centre = rho.int(1801) / &rho.int(2000);
+            let half_width = rho.one_like() / &rho.int(4000);
+            let x = (rho.clone() - &centre) / &half_width;
+            // bump = 0.1 max(0, 1 - x^2)
+            let bump = (rho.one_like() - &x.square()).max(rho.zero_like()) / &rho.int(10);
+            rho.int(2) - rho + &bump
+        }
+    }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn intervals_catch_what_the_grid_misses() {
+        // The grid sees only f = 2 - rho (the bump is zero at i/1000)...
+        check_admissible(&Bumped, AdmissibilityCheck::Grid { points: 1000 }, false).unwrap();
+        // ...the enclosure of f over each cell does not.
+        let err = check_admissible(&Bumped, AdmissibilityCheck::Interval { cells: 1000 }, false)
+            .unwrap_err();
+        match err {
+            Error::Inadmissible { rho, reason, .. } => {
+                assert!((0.9..0.902).contains(&rho), "{rho}");
+                assert!(reason.contains("interval enclosure"), "{reason}");
+            }
+            other => panic!("{other}"),
+        }
+        // And the built-in calibrations pass the interval check.
+        for c in Calibration::ALL {
+            check_admissible(&c, AdmissibilityCheck::Interval { cells: 1000 }, false).unwrap();
+        }
     }
 
     #[test]

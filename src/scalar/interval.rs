@@ -175,6 +175,38 @@ fn div(a: &Interval, b: &Interval) -> Interval {
         if b.is_exact_zero() {
             return Interval::nan(p);
         }
+        // A denominator that touches 0 at one end only: a half-line of known sign.
+        let positive_a = a.lo.cmp0() == Some(Ordering::Greater);
+        let negative_a = a.hi.cmp0() == Some(Ordering::Less);
+        let inf = |s| Float::with_val(p, s);
+        if b.lo.is_zero() && (positive_a || negative_a) {
+            // b = [0, bh], bh > 0.
+            return if positive_a {
+                Interval {
+                    lo: down(p, &a.lo / &b.hi),
+                    hi: inf(Special::Infinity),
+                }
+            } else {
+                Interval {
+                    lo: inf(Special::NegInfinity),
+                    hi: up(p, &a.hi / &b.hi),
+                }
+            };
+        }
+        if b.hi.is_zero() && (positive_a || negative_a) {
+            // b = [bl, 0], bl < 0.
+            return if positive_a {
+                Interval {
+                    lo: inf(Special::NegInfinity),
+                    hi: up(p, &a.lo / &b.lo),
+                }
+            } else {
+                Interval {
+                    lo: down(p, &a.hi / &b.lo),
+                    hi: inf(Special::Infinity),
+                }
+            };
+        }
         return Interval::entire(p);
     }
     let lows = [
