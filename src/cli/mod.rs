@@ -2,6 +2,7 @@
 
 mod extrema;
 mod output;
+mod plot;
 mod table;
 
 use asep_oracle::Error;
@@ -22,6 +23,7 @@ struct Cli {
 enum Command {
     Table(table::Args),
     Extrema(extrema::Args),
+    Plot(plot::Args),
 }
 
 /// A failure of a subcommand.
@@ -59,6 +61,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Table(a) => table::run(a),
         Command::Extrema(a) => extrema::run(a),
+        Command::Plot(a) => plot::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
