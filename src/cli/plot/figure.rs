@@ -231,7 +231,7 @@ fn split_endpoint_jumps(points: &mut Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     isolated
 }
 
-/// The top of the y range: 12% above the largest finite value, unless the curves diverge
+/// The top of the y range: 20% above (room for the marker texts) the largest finite value, unless the curves diverge
 /// towards rho = 0 (a value infinite, or more than 3 times the largest value at
 /// rho >= 0.1), in which case the range is cut at 1.1 times the largest value at
 /// rho >= 0.1 and the panel is marked clipped.
@@ -246,7 +246,7 @@ fn y_top(curves: &[Vec<(f64, f64)>]) -> (f64, bool) {
     if any_infinite || max_all > 3.0 * max_tail {
         (1.1 * max_tail, true)
     } else {
-        (1.12 * max_all, false)
+        (1.2 * max_all, false)
     }
 }
 
