@@ -231,10 +231,10 @@ fn split_endpoint_jumps(points: &mut Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     isolated
 }
 
-/// The top of the y range: 20% above (room for the marker texts) the largest finite value, unless the curves diverge
-/// towards rho = 0 (a value infinite, or more than 3 times the largest value at
-/// rho >= 0.1), in which case the range is cut at 1.1 times the largest value at
-/// rho >= 0.1 and the panel is marked clipped.
+/// The top of the y range: 20% above the largest finite value (room for the marker
+/// texts), unless the curves diverge towards rho = 0 (a value infinite, or more than 3
+/// times the largest value at rho >= 0.1); then the range is cut at 1.1 times the largest
+/// value at rho >= 0.1 and the panel is marked clipped.
 fn y_top(curves: &[Vec<(f64, f64)>]) -> (f64, bool) {
     let all = curves.iter().flatten();
     let max_all = all.clone().map(|&(_, y)| y).fold(0.0, f64::max);
