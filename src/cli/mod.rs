@@ -3,6 +3,7 @@
 mod extrema;
 mod golden;
 mod output;
+mod plot;
 mod table;
 
 use asep_oracle::Error;
@@ -24,6 +25,7 @@ enum Command {
     Table(table::Args),
     Extrema(extrema::Args),
     Golden(golden::Args),
+    Plot(plot::Args),
 }
 
 /// A failure of a subcommand.
@@ -61,6 +63,7 @@ pub fn main() -> ExitCode {
         Command::Table(a) => table::run(a),
         Command::Extrema(a) => extrema::run(a),
         Command::Golden(a) => golden::run(a),
+        Command::Plot(a) => plot::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
