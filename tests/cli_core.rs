@@ -1,6 +1,6 @@
 //! The `table` and `extrema` subcommands, run as a user runs them.
 
-#![cfg(feature = "mpfr")]
+#![cfg(feature = "cli")]
 
 use asep_oracle::scalar::Mpfr;
 use asep_oracle::{Calibration, Model, Quantity};

@@ -1,7 +1,7 @@
 //! The golden tables: reproduced byte for byte, snapshotted, and checked by two
 //! independent implementations (golden/examples).
 
-#![cfg(feature = "mpfr")]
+#![cfg(feature = "cli")]
 
 use asep_oracle::golden::{check, generate};
 use std::path::{Path, PathBuf};

@@ -1,6 +1,6 @@
 //! `asep-oracle plot`: the SVG files it writes (structure, not pixels) and its refusals.
 // The binary needs the `mpfr` feature (Cargo.toml `required-features`).
-#![cfg(feature = "mpfr")]
+#![cfg(feature = "cli")]
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
