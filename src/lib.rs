@@ -13,6 +13,8 @@
 //!   interval, exact rational, dual numbers).
 //! - [`extrema`]: closed-form and numerically located maxima.
 //! - `proved` (feature `mpfr`): proved decimal digits and correctly rounded `f64`.
+//! - `accuracy` (feature `mpfr`): the error in ulps of every f32/f64 formula, naive,
+//!   stable and shipped, against MPFR.
 //!
 //! Conventions, formulas and sources: `DESIGN.md` and each module's docs.
 //!
@@ -27,6 +29,8 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+#[cfg(feature = "mpfr")]
+pub mod accuracy;
 pub mod calibration;
 pub mod error;
 pub mod extrema;

@@ -1,5 +1,6 @@
 //! Argument parsing and dispatch.
 
+mod accuracy;
 mod extrema;
 mod output;
 mod table;
@@ -22,6 +23,7 @@ struct Cli {
 enum Command {
     Table(table::Args),
     Extrema(extrema::Args),
+    Accuracy(accuracy::Args),
 }
 
 /// A failure of a subcommand.
@@ -59,6 +61,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Table(a) => table::run(a),
         Command::Extrema(a) => extrema::run(a),
+        Command::Accuracy(a) => accuracy::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,92 @@
+//! `accuracy`: the error in ulps of every f32/f64 formula, naive, stable and shipped,
+//! against MPFR (the work is in `asep_oracle::accuracy`).
+
+use super::{Failure, Format, Table};
+use asep_oracle::accuracy::{self, Config, Form};
+
+/// The error in ulps of the correctly rounded result of every formula (each model's flow
+/// and velocity, calibrated and not, rho_ca and rho_rw), in f32 and f64, naive, stable and
+/// shipped, against MPFR at 160 bits, on random and adversarial inputs.
+///
+/// Columns: formula,type,form,samples,max_ulp,rms_ulp,worst_rho,worst_p (hex floats);
+/// `--format md` prints the Markdown report of docs/accuracy.md.
+///
+/// Example: asep-oracle accuracy --samples 100000 --seed 1 > accuracy.csv
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Random inputs per formula and type (the adversarial points come on top).
+    #[arg(long, default_value_t = 100_000)]
+    samples: usize,
+    /// Seed of the PCG generator.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output format: csv, json, or md (the Markdown report).
+    #[arg(long, value_enum, default_value_t = ReportFormat::Csv)]
+    format: ReportFormat,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ReportFormat {
+    Csv,
+    Json,
+    Md,
+}
+
+/// The largest `--samples`: 10^8 per formula and type is already hours of MPFR.
+const MAX_SAMPLES: usize = 100_000_000;
+
+pub fn run(args: Args) -> Result<(), Failure> {
+    if args.samples > MAX_SAMPLES {
+        return Err(Failure::BadInput(format!(
+            "samples = {} is outside [0, {MAX_SAMPLES}]",
+            args.samples
+        )));
+    }
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let config = Config::all(args.samples, args.seed, threads);
+    let start = std::time::Instant::now();
+    let measurements = accuracy::run(&config);
+    let shipped: Vec<_> = measurements
+        .iter()
+        .filter(|m| m.form == Form::Shipped)
+        .collect();
+    let worst = shipped
+        .iter()
+        .max_by(|a, b| a.max_ulp.total_cmp(&b.max_ulp))
+        .expect("at least one formula");
+    let failing = shipped.iter().filter(|m| m.failures > 0).count();
+    eprintln!(
+        "accuracy: {} formulas x 2 types, {} inputs each ({} random + adversarial), {:.1} s on {threads} threads",
+        config.formulas.len(),
+        worst.samples,
+        args.samples,
+        start.elapsed().as_secs_f64()
+    );
+    eprintln!(
+        "accuracy: shipped forms: worst Max = {} ulp ({} {}); {failing} beyond their tolerance",
+        accuracy::format_ulp(worst.max_ulp),
+        worst.formula.name(),
+        worst.ty
+    );
+    match args.format {
+        ReportFormat::Md => {
+            let command = format!(
+                "cargo run --release -- accuracy --samples {} --seed {} --format md > docs/accuracy.md",
+                args.samples, args.seed
+            );
+            print!("{}", accuracy::markdown(&measurements, &config, &command));
+            Ok(())
+        }
+        ReportFormat::Csv | ReportFormat::Json => {
+            let mut table = Table::new(&accuracy::COLUMNS);
+            for m in &measurements {
+                table.push(accuracy::row(m));
+            }
+            table.print(if args.format == ReportFormat::Csv {
+                Format::Csv
+            } else {
+                Format::Json
+            })
+        }
+    }
+}
