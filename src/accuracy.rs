@@ -380,12 +380,42 @@ pub struct Measurement {
     pub failing: Vec<Sample>,
 }
 
+/// A sum of squares kept as `scale^2 * ssq` (LAPACK's `dnrm2`), so that errors of
+/// 1e300 ulp do not overflow the RMS.
+#[derive(Clone, Copy, Default)]
+struct ScaledSum {
+    scale: f64,
+    ssq: f64,
+}
+
+impl ScaledSum {
+    fn add(&mut self, x: f64) {
+        self.merge(ScaledSum { scale: x, ssq: 1.0 });
+    }
+    fn merge(&mut self, other: ScaledSum) {
+        if other.scale == 0.0 {
+            return;
+        }
+        if other.scale > self.scale {
+            let r = self.scale / other.scale;
+            self.ssq = other.ssq + self.ssq * r * r;
+            self.scale = other.scale;
+        } else {
+            let r = other.scale / self.scale;
+            self.ssq += other.ssq * r * r;
+        }
+    }
+    fn rms(&self, n: usize) -> f64 {
+        self.scale * (self.ssq / n as f64).sqrt()
+    }
+}
+
 #[derive(Default)]
 struct Accumulator {
     samples: usize,
     nonfinite: usize,
     max_finite: f64,
-    sum_sq: f64,
+    squares: ScaledSum,
     worst: Option<Sample>,
     failures: usize,
     failing: Vec<Sample>,
@@ -396,7 +426,7 @@ impl Accumulator {
         self.samples += 1;
         if s.ulp.is_finite() {
             self.max_finite = self.max_finite.max(s.ulp);
-            self.sum_sq += s.ulp * s.ulp;
+            self.squares.add(s.ulp);
         } else {
             self.nonfinite += 1;
         }
@@ -414,7 +444,7 @@ impl Accumulator {
     fn finish(self, formula: &Formula, ty: &'static str, form: Form) -> Measurement {
         let finite = self.samples - self.nonfinite;
         let rms_finite = if finite > 0 {
-            (self.sum_sq / finite as f64).sqrt()
+            self.squares.rms(finite)
         } else {
             0.0
         };
@@ -482,7 +512,7 @@ impl Accumulator {
         self.samples += other.samples;
         self.nonfinite += other.nonfinite;
         self.max_finite = self.max_finite.max(other.max_finite);
-        self.sum_sq += other.sum_sq;
+        self.squares.merge(other.squares);
         if let Some(w) = other.worst {
             if self.worst.map_or(true, |s| w.ulp > s.ulp) {
                 self.worst = Some(w);
@@ -861,7 +891,7 @@ fn cell(m: &Measurement) -> String {
     );
     if m.nonfinite > 0 {
         s.push_str(&format!(
-            "; NaN or wrong inf at {} inputs, finite Max = {} ulp (RMS = {} ulp)",
+            "; NaN or wrong inf at {} inputs; finite: Max = {} ulp (RMS = {} ulp)",
             m.nonfinite,
             format_ulp(m.max_finite_ulp),
             format_ulp(m.rms_finite_ulp)
@@ -895,7 +925,9 @@ and near 1).\n\n",
 - **stable**: the stable rewriting (DESIGN.md 2.3, 3) evaluated in plain f32/f64.\n\
 - **shipped**: what the library returns (`asep_oracle::flow::shipped`): the stable form in \
 the scaled double-double `Wide`, rounded once. Contract: Max <= 1 ulp \
-(`tests/accuracy_contract.rs`).\n\n\
+(`tests/accuracy_contract.rs`). `Wide` rounds to nearest in the normal range and twice \
+(first to 53 bits, then to the subnormal grid; faithful) for a subnormal result, and f32 \
+results go through f64: shipped errors above 0.5 ulp come from those double roundings.\n\n\
 A velocity's naive form is 0/0 = NaN at rho = 0; such inputs make Max infinite and are \
 counted, with the finite maximum beside them.\n\n",
     );
@@ -923,14 +955,15 @@ counted, with the finite maximum beside them.\n\n",
         }
         out.push('\n');
     }
-    out.push_str("## Worst inputs\n\n");
+    out.push_str("## Worst inputs of the shipped forms\n\n");
     out.push_str(
-        "Hex floats (C99 `%a`, Python `float.fromhex`). For p-independent formulas p = 1.\n\n",
+        "Hex floats (C99 `%a`, Python `float.fromhex`); p = 1 where the formula does not use p. \
+Every form's worst input is in the CSV (`asep-oracle accuracy`).\n\n",
     );
     out.push_str(
         "| formula | type | form | max ulp | worst rho | worst p |\n|---|---|---|---|---|---|\n",
     );
-    for m in measurements {
+    for m in measurements.iter().filter(|m| m.form == Form::Shipped) {
         out.push_str(&format!(
             "| `{}` | {} | {} | {} | `{}` | `{}` |\n",
             m.formula.name(),
@@ -1003,5 +1036,16 @@ mod tests {
         assert_eq!(format_ulp(37.2), "37");
         assert_eq!(format_ulp(4.5e15), "4.5e15");
         assert_eq!(format_ulp(f64::INFINITY), "inf");
+    }
+
+    #[test]
+    fn rms_of_huge_errors_does_not_overflow() {
+        let mut sum = ScaledSum::default();
+        for x in [1e300, 0.0, 3e300, 2.0] {
+            sum.add(x);
+        }
+        let rms = sum.rms(4);
+        let want = (1e300f64 / 2.0) * (1.0f64 + 9.0).sqrt();
+        assert!((rms / want - 1.0).abs() < 1e-14, "{rms:e}");
     }
 }
