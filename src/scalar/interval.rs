@@ -133,7 +133,26 @@ fn max_of(v: [Float; 4]) -> Float {
     }
 }
 
+/// `true` when both ends are non-negative and finite.
+fn is_non_negative(a: &Interval) -> bool {
+    a.lo.cmp0().is_some_and(|o| o != Ordering::Less) && a.hi.is_finite()
+}
+
 fn mul(a: &Interval, b: &Interval) -> Interval {
+    let p = a.prec();
+    if is_non_negative(a) && is_non_negative(b) {
+        // Both non-negative and finite (the flow formulas' usual case): the ends are
+        // lo*lo and hi*hi, the same as the four-product general case gives.
+        let (lo, hi) = (down(p, &a.lo * &b.lo), up(p, &a.hi * &b.hi));
+        if !lo.is_nan() && !hi.is_nan() {
+            return Interval { lo, hi };
+        }
+    }
+    mul_general(a, b)
+}
+
+/// The product from all four end products (any signs).
+fn mul_general(a: &Interval, b: &Interval) -> Interval {
     let p = a.prec();
     let lows = [
         down(p, &a.lo * &b.lo),
@@ -177,6 +196,19 @@ fn div(a: &Interval, b: &Interval) -> Interval {
         }
         return Interval::entire(p);
     }
+    if is_non_negative(a) && is_non_negative(b) && b.lo.cmp0() == Some(Ordering::Greater) {
+        // a >= 0, b > 0: the ends are lo/hi and hi/lo.
+        let (lo, hi) = (down(p, &a.lo / &b.hi), up(p, &a.hi / &b.lo));
+        if !lo.is_nan() && !hi.is_nan() {
+            return Interval { lo, hi };
+        }
+    }
+    div_general(a, b)
+}
+
+/// The quotient from all four end quotients (`b` not containing 0).
+fn div_general(a: &Interval, b: &Interval) -> Interval {
+    let p = a.prec();
     let lows = [
         down(p, &a.lo / &b.lo),
         down(p, &a.lo / &b.hi),
@@ -306,5 +338,49 @@ impl Real for Interval {
     fn to_f64_approx(&self) -> f64 {
         let mid = Float::with_val(self.prec(), &self.lo + &self.hi) / 2u32;
         mid.to_f64()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn iv(lo: f64, hi: f64) -> Interval {
+        Interval::new(Float::with_val(64, lo), Float::with_val(64, hi)).expect("lo <= hi")
+    }
+
+    #[test]
+    fn non_negative_fast_paths_agree_with_the_four_end_products() {
+        let ends = [
+            0.0,
+            1e-300,
+            0.1,
+            1.0 / 3.0,
+            0.5,
+            1.0,
+            7.0,
+            1e300,
+            f64::INFINITY,
+        ];
+        let mut checked = 0;
+        for (i, &a0) in ends.iter().enumerate() {
+            for &a1 in &ends[i..] {
+                for (j, &b0) in ends.iter().enumerate() {
+                    for &b1 in &ends[j..] {
+                        let (a, b) = (iv(a0, a1), iv(b0, b1));
+                        let (fast, general) = (mul(&a, &b), mul_general(&a, &b));
+                        assert!(
+                            fast == general || (!fast.is_valid() && !general.is_valid()),
+                            "{a:?} * {b:?}: {fast:?} != {general:?}"
+                        );
+                        if !b.contains_zero() {
+                            assert_eq!(div(&a, &b), div_general(&a, &b), "{a:?} / {b:?}");
+                        }
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(checked, 45 * 45);
     }
 }
