@@ -1,0 +1,183 @@
+//! Criterion benchmarks (issue 6 item 3; DESIGN.md section 7: results are checked before
+//! they are timed).
+//!
+//! - `f64/*`, `f32/*`: one formula (`parallel/flow_cal/linear`) over 1000 fixed inputs,
+//!   naive vs stable vs shipped.
+//! - `mpfr/*`: the same stable generic formula in MPFR at 64 .. 4096 bits; `interval/*`:
+//!   the interval enclosure at 64, 256 and 4096 bits.
+//! - `proved_table`: `proved::prove` over a 101-point table of all columns (parallel,
+//!   p = 9/10, 40 digits): the stand-in for golden-table generation, and the in-process
+//!   counterpart of benches/mpmath_compare.sh.
+//!
+//! Run: `cargo bench --bench formulas` (about half a minute); read `docs/benchmarks.md`.
+
+use asep_oracle::accuracy::{correctly_rounded, evaluate, reference, Form, Formula};
+use asep_oracle::proved::{prove, QuantityAt};
+use asep_oracle::scalar::{Interval, Mpfr};
+use asep_oracle::{Calibration, Model, Quantity};
+use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use rug::{Float, Rational};
+use std::hint::black_box;
+use std::time::Duration;
+
+const INPUTS: usize = 1000;
+
+fn formula() -> Formula {
+    Formula::new(Quantity::FlowCal, Model::Parallel, Calibration::Linear)
+}
+
+/// 1000 fixed inputs: rho = (i + 0.5) / 1000, p = 0.9 (exact f64 values).
+fn grid() -> Vec<(f64, f64)> {
+    (0..INPUTS)
+        .map(|i| ((i as f64 + 0.5) / INPUTS as f64, 0.9))
+        .collect()
+}
+
+fn ieee(c: &mut Criterion) {
+    let f = formula();
+    let points = grid();
+    // Checked first: the shipped value is the correctly rounded one at a hand-picked
+    // point (within 1 ulp at every point is tests/accuracy_contract.rs's job).
+    let exact = reference(&f, 0.3, 0.9);
+    let shipped = evaluate(&f, Form::Shipped, 0.3f64, 0.9);
+    assert!((shipped - correctly_rounded::<f64>(&exact)).abs() <= f64::EPSILON * shipped);
+    let mut group = c.benchmark_group("f64");
+    group.throughput(Throughput::Elements(INPUTS as u64));
+    for form in Form::ALL {
+        group.bench_function(form.name(), |b| {
+            b.iter(|| {
+                let mut s = 0.0;
+                for &(rho, p) in &points {
+                    s += evaluate(&f, form, black_box(rho), black_box(p));
+                }
+                s
+            })
+        });
+    }
+    group.finish();
+    let points32: Vec<(f32, f32)> = points.iter().map(|&(r, p)| (r as f32, p as f32)).collect();
+    let mut group = c.benchmark_group("f32");
+    group.throughput(Throughput::Elements(INPUTS as u64));
+    for form in Form::ALL {
+        group.bench_function(form.name(), |b| {
+            b.iter(|| {
+                let mut s = 0.0f32;
+                for &(rho, p) in &points32 {
+                    s += evaluate(&f, form, black_box(rho), black_box(p));
+                }
+                s
+            })
+        });
+    }
+    group.finish();
+}
+
+fn multiprecision(c: &mut Criterion) {
+    let f = formula();
+    let points: Vec<(f64, f64)> = grid().into_iter().step_by(10).collect();
+    let exact = reference(&f, 0.3, 0.9);
+    let mut group = c.benchmark_group("mpfr");
+    group.throughput(Throughput::Elements(points.len() as u64));
+    for bits in [64u32, 128, 256, 1024, 4096] {
+        let eval = |rho: f64, p: f64| {
+            f.quantity.eval(
+                f.model,
+                &f.calibration,
+                &Mpfr::from_f64(bits, rho),
+                &Mpfr::from_f64(bits, p),
+            )
+        };
+        // Checked first: agrees with the 160-bit reference to about min(bits, 160) bits.
+        let v = eval(0.3, 0.9).0;
+        let rel = Float::with_val(200, &v - &exact).abs() / &exact;
+        assert!(
+            rel < 2f64.powi(-(bits.min(160) as i32) + 8),
+            "{bits} bits: {rel}"
+        );
+        group.bench_function(bits.to_string(), |b| {
+            b.iter(|| {
+                for &(rho, p) in &points {
+                    black_box(eval(black_box(rho), p));
+                }
+            })
+        });
+    }
+    group.finish();
+    let mut group = c.benchmark_group("interval");
+    group.throughput(Throughput::Elements(points.len() as u64));
+    for bits in [64u32, 256, 4096] {
+        let eval = |rho: f64, p: f64| {
+            f.quantity.eval(
+                f.model,
+                &f.calibration,
+                &Interval::from_f64(bits, rho),
+                &Interval::from_f64(bits, p),
+            )
+        };
+        // Checked first: below the reference's 160 bits the enclosure contains it; above,
+        // both ends agree with it to about 150 bits.
+        let iv = eval(0.3, 0.9);
+        assert!(iv.is_valid(), "{bits} bits");
+        if bits < 160 {
+            assert!(iv.contains(&exact), "{bits} bits");
+        } else {
+            for end in [iv.lo(), iv.hi()] {
+                let rel = Float::with_val(200, end - &exact).abs() / &exact;
+                assert!(rel < 2f64.powi(-150), "{bits} bits: {rel}");
+            }
+        }
+        group.bench_function(bits.to_string(), |b| {
+            b.iter(|| {
+                for &(rho, p) in &points {
+                    black_box(eval(black_box(rho), p));
+                }
+            })
+        });
+    }
+    group.finish();
+}
+
+fn proved_table(c: &mut Criterion) {
+    let p = Rational::from((9, 10));
+    let cells: Vec<QuantityAt> = (0..=100u64)
+        .flat_map(|i| Quantity::TABLE.into_iter().map(move |q| (i, q)))
+        .map(|(i, quantity)| QuantityAt {
+            quantity,
+            model: Model::Parallel,
+            calibration: Calibration::Linear,
+            rho: Rational::from((i, 100u64)),
+            p: p.clone(),
+        })
+        .collect();
+    // Checked first: rho = 1/100, flow_uncal, from `asep-oracle table --model parallel
+    // --p 0.9 --points 101 --digits 40` (and benches/mpmath_table.py agrees).
+    let check = prove(&cells[5 + 1], 40).expect("proved");
+    assert_eq!(
+        check.decimal,
+        "0.008990835116084620348660537814495430247159"
+    );
+    let mut group = c.benchmark_group("proved_table");
+    group.throughput(Throughput::Elements(cells.len() as u64));
+    group.bench_function("parallel_p0.9_101x5_40digits", |b| {
+        b.iter(|| {
+            for cell in &cells {
+                black_box(prove(black_box(cell), 40).expect("proved"));
+            }
+        })
+    });
+    group.finish();
+}
+
+fn config() -> Criterion {
+    Criterion::default()
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_secs(1))
+}
+
+criterion_group! {
+    name = benches;
+    config = config();
+    targets = ieee, multiprecision, proved_table
+}
+criterion_main!(benches);
