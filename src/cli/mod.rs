@@ -1,5 +1,6 @@
 //! Argument parsing and dispatch.
 
+mod accuracy;
 mod extrema;
 mod golden;
 mod output;
@@ -26,6 +27,7 @@ enum Command {
     Extrema(extrema::Args),
     Golden(golden::Args),
     Plot(plot::Args),
+    Accuracy(accuracy::Args),
 }
 
 /// A failure of a subcommand.
@@ -64,6 +66,7 @@ pub fn main() -> ExitCode {
         Command::Extrema(a) => extrema::run(a),
         Command::Golden(a) => golden::run(a),
         Command::Plot(a) => plot::run(a),
+        Command::Accuracy(a) => accuracy::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
