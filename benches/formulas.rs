@@ -12,7 +12,7 @@
 //! Run: `cargo bench --bench formulas` (about half a minute); read `docs/benchmarks.md`.
 
 use asep_oracle::accuracy::{correctly_rounded, evaluate, reference, Form, Formula};
-use asep_oracle::proved::{prove, QuantityAt};
+use asep_oracle::proved::{prove, prove_many, QuantityAt};
 use asep_oracle::scalar::{Interval, Mpfr};
 use asep_oracle::{Calibration, Model, Quantity};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -164,6 +164,12 @@ fn proved_table(c: &mut Criterion) {
                 black_box(prove(black_box(cell), 40).expect("proved"));
             }
         })
+    });
+    // What `table` and `golden` run: the same cells on all cores.
+    let many = prove_many(&cells, 40).expect("proved");
+    assert_eq!(many[6].decimal, check.decimal);
+    group.bench_function("parallel_p0.9_101x5_40digits_all_cores", |b| {
+        b.iter(|| black_box(prove_many(black_box(&cells), 40).expect("proved")))
     });
     group.finish();
 }

@@ -14,7 +14,7 @@ use crate::flow::Quantity;
 use crate::format::{exact_rational, hex_float};
 use crate::models::Model;
 use crate::parse::parse_exact;
-use crate::proved::{prove, Formula, Proved, QuantityAt};
+use crate::proved::{prove, prove_many, Formula, Proved, QuantityAt};
 use crate::scalar::Real;
 use rug::Rational;
 use std::path::Path;
@@ -113,23 +113,30 @@ pub fn flow_table_path(model: Model, p: &str) -> String {
 pub fn flow_table(model: Model, p_text: &str) -> Result<String, Error> {
     let p = parse_exact("p", p_text)?;
     let mut out = csv_line(&FLOW_COLUMNS.map(String::from));
-    for (rho_text, rho) in density_grid() {
-        let mut row = vec![model.cli_name().to_string(), exact_rational(&p), rho_text];
-        row.push(hex_float(crate::proved::nearest_f64(&rho)));
-        let mut exact = Vec::new();
-        for quantity in Quantity::TABLE {
-            let cell = QuantityAt {
+    let grid = density_grid();
+    let cells: Vec<QuantityAt> = grid
+        .iter()
+        .flat_map(|(_, rho)| {
+            Quantity::TABLE.into_iter().map(|quantity| QuantityAt {
                 quantity,
                 model,
                 calibration: Calibration::Linear,
                 rho: rho.clone(),
                 p: p.clone(),
-            };
-            let v = prove(&cell, DIGITS)?;
+            })
+        })
+        .collect();
+    let values = prove_many(&cells, DIGITS)?;
+    for ((rho_text, rho), row_values) in grid.into_iter().zip(values.chunks(Quantity::TABLE.len()))
+    {
+        let mut row = vec![model.cli_name().to_string(), exact_rational(&p), rho_text];
+        row.push(hex_float(crate::proved::nearest_f64(&rho)));
+        let mut exact = Vec::new();
+        for (quantity, v) in Quantity::TABLE.into_iter().zip(row_values) {
             if v.exact {
                 exact.push(quantity.column());
             }
-            push_proved(&mut row, &v);
+            push_proved(&mut row, v);
         }
         row.push(match exact.len() {
             0 => "none".into(),

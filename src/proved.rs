@@ -151,6 +151,34 @@ pub fn prove<F: Formula>(formula: &F, digits: usize) -> Result<Proved, Error> {
     })
 }
 
+/// Proves every formula of `formulas` (see [`prove`]), on all available cores, in order.
+///
+/// # Errors
+/// The first error of any formula.
+pub fn prove_many<F: Formula + Sync>(formulas: &[F], digits: usize) -> Result<Vec<Proved>, Error> {
+    let workers = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+        .min(formulas.len().max(1));
+    if workers <= 1 {
+        return formulas.iter().map(|f| prove(f, digits)).collect();
+    }
+    let chunk = formulas.len().div_ceil(workers);
+    std::thread::scope(|s| {
+        let handles: Vec<_> = formulas
+            .chunks(chunk)
+            .map(|part| s.spawn(move || part.iter().map(|f| prove(f, digits)).collect::<Vec<_>>()))
+            .collect();
+        let mut out = Vec::with_capacity(formulas.len());
+        for h in handles {
+            for v in h.join().expect("a proving thread panicked") {
+                out.push(v?);
+            }
+        }
+        Ok(out)
+    })
+}
+
 /// One cell of a flow table: a [`Quantity`] of a model and calibration at exact
 /// `(rho, p)`.
 #[derive(Clone, Debug)]

@@ -9,7 +9,7 @@ use super::Real;
 use core::cmp::Ordering;
 use core::ops::{Add, Div, Mul, Neg, Sub};
 use rug::float::{Round, Special};
-use rug::ops::AssignRound;
+use rug::ops::{AddAssignRound, AssignRound, DivAssignRound, MulAssignRound, SubAssignRound};
 use rug::{Float, Rational};
 
 /// A closed interval `[lo, hi]` of MPFR floats at one precision.
@@ -31,10 +31,13 @@ impl Interval {
     /// The tightest enclosure of the rational `q` at `prec` bits (a point when `q` is
     /// representable).
     pub fn from_rational(prec: u32, q: &Rational) -> Interval {
-        Interval {
-            lo: Float::with_val_round(prec, q, Round::Down).0,
-            hi: Float::with_val_round(prec, q, Round::Up).0,
+        let (lo, exactness) = Float::with_val_round(prec, q, Round::Down);
+        let mut hi = lo.clone();
+        if exactness != Ordering::Equal {
+            // q lies strictly between lo and its successor.
+            hi.next_up();
         }
+        Interval { lo, hi }
     }
     /// The enclosure `[lo, hi]`; `None` unless `lo <= hi`.
     pub fn new(lo: Float, hi: Float) -> Option<Interval> {
@@ -95,20 +98,16 @@ where
     Float::with_val_round(prec, v, Round::Up).0
 }
 
-fn add(a: &Interval, b: &Interval) -> Interval {
-    let p = a.prec();
-    Interval {
-        lo: down(p, &a.lo + &b.lo),
-        hi: up(p, &a.hi + &b.hi),
-    }
+fn add(mut a: Interval, b: &Interval) -> Interval {
+    a.lo.add_assign_round(&b.lo, Round::Down);
+    a.hi.add_assign_round(&b.hi, Round::Up);
+    a
 }
 
-fn sub(a: &Interval, b: &Interval) -> Interval {
-    let p = a.prec();
-    Interval {
-        lo: down(p, &a.lo - &b.hi),
-        hi: up(p, &a.hi - &b.lo),
-    }
+fn sub(mut a: Interval, b: &Interval) -> Interval {
+    a.lo.sub_assign_round(&b.hi, Round::Down);
+    a.hi.sub_assign_round(&b.lo, Round::Up);
+    a
 }
 
 fn min_of(v: [Float; 4]) -> Float {
@@ -138,17 +137,16 @@ fn is_non_negative(a: &Interval) -> bool {
     a.lo.cmp0().is_some_and(|o| o != Ordering::Less) && a.hi.is_finite()
 }
 
-fn mul(a: &Interval, b: &Interval) -> Interval {
-    let p = a.prec();
-    if is_non_negative(a) && is_non_negative(b) {
+fn mul(mut a: Interval, b: &Interval) -> Interval {
+    if is_non_negative(&a) && is_non_negative(b) {
         // Both non-negative and finite (the flow formulas' usual case): the ends are
-        // lo*lo and hi*hi, the same as the four-product general case gives.
-        let (lo, hi) = (down(p, &a.lo * &b.lo), up(p, &a.hi * &b.hi));
-        if !lo.is_nan() && !hi.is_nan() {
-            return Interval { lo, hi };
-        }
+        // lo*lo and hi*hi, the same as the four-product general case gives; computed in
+        // place (no NaN can arise from finite non-negative ends).
+        a.lo.mul_assign_round(&b.lo, Round::Down);
+        a.hi.mul_assign_round(&b.hi, Round::Up);
+        return a;
     }
-    mul_general(a, b)
+    mul_general(&a, b)
 }
 
 /// The product from all four end products (any signs).
@@ -176,7 +174,7 @@ fn mul_general(a: &Interval, b: &Interval) -> Interval {
     }
 }
 
-fn div(a: &Interval, b: &Interval) -> Interval {
+fn div(mut a: Interval, b: &Interval) -> Interval {
     let p = a.prec();
     if b.contains_zero() {
         if b.is_exact_zero() && !a.contains_zero() {
@@ -228,14 +226,13 @@ fn div(a: &Interval, b: &Interval) -> Interval {
         }
         return Interval::entire(p);
     }
-    if is_non_negative(a) && is_non_negative(b) && b.lo.cmp0() == Some(Ordering::Greater) {
-        // a >= 0, b > 0: the ends are lo/hi and hi/lo.
-        let (lo, hi) = (down(p, &a.lo / &b.hi), up(p, &a.hi / &b.lo));
-        if !lo.is_nan() && !hi.is_nan() {
-            return Interval { lo, hi };
-        }
+    if is_non_negative(&a) && is_non_negative(b) && b.lo.cmp0() == Some(Ordering::Greater) {
+        // a >= 0, b > 0, both finite: the ends are lo/hi and hi/lo, computed in place.
+        a.lo.div_assign_round(&b.hi, Round::Down);
+        a.hi.div_assign_round(&b.lo, Round::Up);
+        return a;
     }
-    div_general(a, b)
+    div_general(&a, b)
 }
 
 /// The quotient from all four end quotients (`b` not containing 0).
@@ -267,13 +264,13 @@ macro_rules! interval_op {
         impl $tr for Interval {
             type Output = Interval;
             fn $m(self, rhs: Interval) -> Interval {
-                $f(&self, &rhs)
+                $f(self, &rhs)
             }
         }
         impl<'a> $tr<&'a Interval> for Interval {
             type Output = Interval;
             fn $m(self, rhs: &'a Interval) -> Interval {
-                $f(&self, rhs)
+                $f(self, rhs)
             }
         }
     };
@@ -400,13 +397,13 @@ mod tests {
                 for (j, &b0) in ends.iter().enumerate() {
                     for &b1 in &ends[j..] {
                         let (a, b) = (iv(a0, a1), iv(b0, b1));
-                        let (fast, general) = (mul(&a, &b), mul_general(&a, &b));
+                        let (fast, general) = (mul(a.clone(), &b), mul_general(&a, &b));
                         assert!(
                             fast == general || (!fast.is_valid() && !general.is_valid()),
                             "{a:?} * {b:?}: {fast:?} != {general:?}"
                         );
                         if !b.contains_zero() {
-                            assert_eq!(div(&a, &b), div_general(&a, &b), "{a:?} / {b:?}");
+                            assert_eq!(div(a.clone(), &b), div_general(&a, &b), "{a:?} / {b:?}");
                         }
                         checked += 1;
                     }
