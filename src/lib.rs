@@ -13,6 +13,10 @@
 //!   interval, exact rational, dual numbers).
 //! - [`extrema`]: closed-form and numerically located maxima.
 //! - `proved` (feature `mpfr`): proved decimal digits and correctly rounded `f64`.
+//! - [`lattice`]: the reference ring simulator's shared parts (each rule's step is in its
+//!   module); `ring` (feature `mpfr`): exact finite-ring flows, kernels and the solver.
+//! - [`RingRule`]: the registry of every rule with finite-ring support (adds the site
+//!   sweeps and shuffled to the six [`Model`]s).
 //!
 //! Conventions, formulas and sources: `DESIGN.md` and each module's docs.
 //!
@@ -32,11 +36,14 @@ pub mod error;
 pub mod extrema;
 pub mod flow;
 pub mod format;
+pub mod lattice;
 pub mod models;
 #[cfg(feature = "mpfr")]
 pub mod parse;
 #[cfg(feature = "mpfr")]
 pub mod proved;
+#[cfg(feature = "mpfr")]
+pub mod ring;
 pub mod scalar;
 pub mod units;
 
@@ -45,5 +52,5 @@ pub use error::Error;
 pub use flow::{
     calibrated_flow, calibrated_velocity, flow_limit, rho_ca, rho_rw, velocity_limit, Quantity,
 };
-pub use models::Model;
+pub use models::{Model, RingRule};
 pub use scalar::Real;

@@ -46,3 +46,133 @@ impl LimitLaw for BackwardOrdered {
         }
     }
 }
+
+// ---------------------------------------------------------------- finite rings
+
+use super::RingLaw;
+use crate::lattice::{Coin, Ring};
+#[cfg(feature = "mpfr")]
+use crate::ring::series::Series;
+#[cfg(feature = "mpfr")]
+use crate::ring::{next_cell, occupied, rpow, FiniteFlow, Outcomes, Transition};
+use rand::Rng;
+#[cfg(feature = "mpfr")]
+use rug::{Integer, Rational};
+
+/// `J_B(L, N) = sum_{k=1}^{N} p^k C(L-k-1, N-k) / C(L, N)` for `0 < N < L` (also the
+/// forward-ordered flow, `J_F(L, N) = J_B(L, L-N)`).
+///
+/// Summed from `k = 1` (term `p N (L-N) / (L (L-1))`) with the ratio
+/// `p (N-k) / (L-k-1)`; at `p = 1` the sum is `C(L-1, N-1) / C(L, N) = N / L`
+/// (hockey-stick identity).
+#[cfg(feature = "mpfr")]
+pub fn backward_finite_flow(l: u64, n: u64, p: &Rational) -> FiniteFlow<'static> {
+    if *p == 1 {
+        return FiniteFlow::Closed(Rational::from((n, l)));
+    }
+    let (pn, pd) = (p.numer().clone(), p.denom().clone());
+    let first =
+        (p.clone() * Integer::from(Integer::from(n) * (l - n))) / (Integer::from(l) * (l - 1));
+    FiniteFlow::Scaled {
+        factor: first,
+        sum: Series {
+            n: n - 1,
+            ratio: Box::new(move |i| {
+                (
+                    Integer::from(&pn * (n - i)),
+                    Integer::from(&pd * (l - i - 1)),
+                )
+            }),
+            c0: 1,
+            slope: 0,
+        },
+    }
+}
+
+/// Finite rings (DESIGN.md 2.4).
+///
+/// # Formula
+/// Stationary measure uniform; `J_B(L, N) = sum_{k=1}^{N} p^k C(L-k-1, N-k) / C(L, N)`
+/// ([`backward_finite_flow`]).
+///
+/// Kernel and step: the clusters are independent; in a cluster of `m` particles the
+/// front `j` hop with probability `p^j (1-p)` for `j < m` and `p^m` for `j = m`.
+impl RingLaw for BackwardOrdered {
+    #[cfg(feature = "mpfr")]
+    fn finite_flow(l: u64, n: u64, p: &Rational) -> Option<FiniteFlow<'static>> {
+        Some(backward_finite_flow(l, n, p))
+    }
+    #[cfg(feature = "mpfr")]
+    fn stationary_weight(_l: u32, _config: u32, _p: &Rational) -> Option<Rational> {
+        Some(Rational::from(1))
+    }
+    #[cfg(feature = "mpfr")]
+    fn kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {
+        let q = Rational::from(1 - p.clone());
+        let mut out = Outcomes::start(config);
+        if config.count_ones() == l {
+            return out.into_transitions();
+        }
+        // Cluster fronts: occupied cells with an empty cell ahead.
+        for front in (0..l).filter(|&i| occupied(config, i) && !occupied(config, next_cell(i, l))) {
+            let mut size = 0;
+            let mut c = front;
+            while occupied(config, c) {
+                size += 1;
+                c = (c + l - 1) % l;
+            }
+            let mut next = Outcomes::default();
+            for (cfg, hops, prob) in out.iter() {
+                // The front j particles move: cell front+1 fills, cell front-j+1 empties.
+                for j in 0..=size {
+                    let pj = if j < size {
+                        rpow(p, j) * &q
+                    } else {
+                        rpow(p, j)
+                    };
+                    let mut c2 = cfg;
+                    if j > 0 {
+                        let vacated = (front + l + 1 - j) % l;
+                        c2 = (c2 & !(1 << vacated)) | (1 << next_cell(front, l));
+                    }
+                    next.add(c2, hops + j, Rational::from(prob * &pj));
+                }
+            }
+            out = next;
+        }
+        out.into_transitions()
+    }
+    fn step<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64 {
+        let cells = &mut ring.cells;
+        let l = cells.len();
+        let Some(z) = cells.iter().position(|&c| c == 0) else {
+            return 0;
+        };
+        // Walk backward from the empty cell z: `ahead` is what cell c+1 held at the start
+        // of the step: empty (None), a particle that hopped (Some(true)) or stayed.
+        let mut ahead: Option<bool> = None;
+        let mut hops = 0;
+        let mut c = z;
+        for _ in 1..l {
+            let next = c;
+            c = if c == 0 { l - 1 } else { c - 1 };
+            if cells[c] == 0 {
+                ahead = None;
+                continue;
+            }
+            let may_hop = ahead != Some(false);
+            let hop = may_hop && coin.toss(rng);
+            if hop {
+                cells[c] = 0;
+                cells[next] = 1;
+                hops += 1;
+            }
+            ahead = Some(hop);
+        }
+        hops
+    }
+    fn sample<R: Rng + ?Sized>(ring: &mut Ring, n: usize, _p: f64, rng: &mut R) -> bool {
+        ring.fill_uniform(n, rng);
+        true
+    }
+}

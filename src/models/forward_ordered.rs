@@ -45,3 +45,102 @@ impl LimitLaw for ForwardOrdered {
         }
     }
 }
+
+// ---------------------------------------------------------------- finite rings
+
+use super::RingLaw;
+use crate::lattice::{Coin, Ring};
+#[cfg(feature = "mpfr")]
+use crate::ring::{next_cell, occupied, rpow, FiniteFlow, Outcomes, Transition};
+use rand::Rng;
+#[cfg(feature = "mpfr")]
+use rug::Rational;
+
+/// Finite rings (DESIGN.md 2.4).
+///
+/// # Formula
+/// Stationary measure uniform; `J_F(L, N) = J_B(L, L-N)`
+/// ([`super::backward_ordered::backward_finite_flow`]).
+///
+/// Kernel and step: each particle independently advances `d = min(G, gap)` cells,
+/// `gap` = empty cells ahead at the start of the step, `P(d >= k) = p^k` for
+/// `k <= gap`; hops count cells moved.
+impl RingLaw for ForwardOrdered {
+    #[cfg(feature = "mpfr")]
+    fn finite_flow(l: u64, n: u64, p: &Rational) -> Option<FiniteFlow<'static>> {
+        Some(super::backward_ordered::backward_finite_flow(l, l - n, p))
+    }
+    #[cfg(feature = "mpfr")]
+    fn stationary_weight(_l: u32, _config: u32, _p: &Rational) -> Option<Rational> {
+        Some(Rational::from(1))
+    }
+    #[cfg(feature = "mpfr")]
+    fn kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {
+        let q = Rational::from(1 - p.clone());
+        // Outcomes over the new occupation built particle by particle from 0.
+        let mut out = Outcomes::start(0);
+        for x in (0..l).filter(|&i| occupied(config, i)) {
+            let mut gap = 0;
+            let mut y = next_cell(x, l);
+            while gap < l - 1 && !occupied(config, y) {
+                gap += 1;
+                y = next_cell(y, l);
+            }
+            let mut next = Outcomes::default();
+            for (cfg, hops, prob) in out.iter() {
+                for d in 0..=gap {
+                    let pd = if d < gap { rpow(p, d) * &q } else { rpow(p, d) };
+                    next.add(
+                        cfg | (1 << ((x + d) % l)),
+                        hops + d,
+                        Rational::from(prob * &pd),
+                    );
+                }
+            }
+            out = next;
+        }
+        out.into_transitions()
+    }
+    fn step<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64 {
+        let l = ring.cells.len();
+        let n = ring.particles();
+        if n == 0 || n == l {
+            return 0;
+        }
+        let cells = &mut ring.cells;
+        let first = cells.iter().position(|&c| c == 1).expect("n > 0");
+        let next = |i: usize| if i + 1 == l { 0 } else { i + 1 };
+        // Particles in cyclic order from `first`; each gap is read before the particle
+        // ahead moves, except the last one's, which is fixed from first's start cell.
+        let mut x = first;
+        let mut hops = 0u64;
+        for j in 0..n {
+            let limit = if j + 1 == n {
+                (first + l - x - 1) % l
+            } else {
+                l
+            };
+            let mut gap = 0;
+            let mut y = next(x);
+            while gap < limit && cells[y] == 0 {
+                gap += 1;
+                y = next(y);
+            }
+            let mut d = 0;
+            while d < gap && coin.toss(rng) {
+                d += 1;
+            }
+            if d > 0 {
+                cells[x] = 0;
+                cells[(x + d) % l] = 1;
+                hops += d as u64;
+            }
+            x = y;
+        }
+        hops
+    }
+    fn sample<R: Rng + ?Sized>(ring: &mut Ring, n: usize, _p: f64, rng: &mut R) -> bool {
+        ring.fill_uniform(n, rng);
+        true
+    }
+}

@@ -7,13 +7,22 @@
 
 use crate::calibration::Density;
 use crate::error::Error;
+use crate::lattice::{Coin, Ring};
+#[cfg(feature = "mpfr")]
+use crate::ring::{FiniteFlow, Transition};
 use crate::scalar::Real;
+use rand::Rng;
+#[cfg(feature = "mpfr")]
+use rug::Rational;
 
 pub mod backward_ordered;
+pub mod backward_sweep;
 pub mod forward_ordered;
+pub mod forward_sweep;
 pub mod parallel;
 pub mod random_sequential;
 pub mod rule_184;
+pub mod shuffled;
 pub mod sublattice_parallel;
 
 /// The flow maximum of a rule in the thermodynamic limit.
@@ -89,6 +98,172 @@ registry! {
     BackwardOrdered => backward_ordered::BackwardOrdered, "backward-ordered";
     ForwardOrdered => forward_ordered::ForwardOrdered, "forward-ordered";
     SublatticeParallel => sublattice_parallel::SublatticeParallel, "sublattice-parallel";
+}
+
+/// Everything a rule knows about finite rings: its exact flow, its stationary measure,
+/// its exact one-step kernel, its simulation step and its stationary sampler
+/// (DESIGN.md section 2.4). Every method is called with `0 < N < L` unless it says
+/// otherwise.
+pub trait RingLaw {
+    /// The rule's own conditions on the ring (sublattice-parallel: `L` even).
+    ///
+    /// # Errors
+    /// [`Error::BadRing`] naming the value.
+    fn check_ring(_l: u64, _n: u64) -> Result<(), Error> {
+        Ok(())
+    }
+    /// The exact flow `J(L, N, p)` as a closed form or series; `None` when there is none
+    /// (shuffled).
+    #[cfg(feature = "mpfr")]
+    fn finite_flow(l: u64, n: u64, p: &Rational) -> Option<FiniteFlow<'static>>;
+    /// The unnormalised stationary weight of a configuration of a small ring, when the
+    /// measure is known in closed form.
+    #[cfg(feature = "mpfr")]
+    fn stationary_weight(l: u32, config: u32, p: &Rational) -> Option<Rational>;
+    /// The exact one-step kernel from `config` (bit `i` = cell `i`), `l <= 30`.
+    #[cfg(feature = "mpfr")]
+    fn kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition>;
+    /// How many kernel applications make one time step: 1, except random-sequential,
+    /// whose kernel is one elementary update (`L` per step; same stationary measure).
+    fn kernel_per_step(_l: u32) -> u32 {
+        1
+    }
+    /// One time step of the reference lattice; returns the hops made.
+    fn step<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64;
+    /// Fills `ring` with `n` particles drawn from the exact stationary measure and
+    /// returns `true`; a rule without an exact sampler places them uniformly and returns
+    /// `false` (the caller then needs a burn-in).
+    fn sample<R: Rng + ?Sized>(ring: &mut Ring, n: usize, p: f64, rng: &mut R) -> bool;
+}
+
+macro_rules! ring_registry {
+    ($($variant:ident => $module:ident :: $rule:ident, $name:literal, $limit:expr;)*) => {
+        /// Every update rule with finite-ring support: the six limit-law [`Model`]s, the
+        /// literal site sweeps and shuffled (DESIGN.md sections 2.3, 2.4).
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        #[non_exhaustive]
+        pub enum RingRule {
+            $(
+                #[doc = concat!("`", $name, "`: see [`", stringify!($module), "`].")]
+                $variant,
+            )*
+        }
+
+        impl RingRule {
+            /// Every rule, in the CLI's order.
+            pub const ALL: &'static [RingRule] = &[$(RingRule::$variant),*];
+
+            /// The CLI name.
+            pub fn cli_name(self) -> &'static str {
+                match self { $(RingRule::$variant => $name,)* }
+            }
+
+            /// The limit-law model with the same `L -> infinity` flow (the sweeps'
+            /// limits are the cluster rules'); `None` for shuffled.
+            pub fn limit_model(self) -> Option<Model> {
+                match self { $(RingRule::$variant => $limit,)* }
+            }
+
+            /// The rule's own ring conditions ([`RingLaw::check_ring`]).
+            ///
+            /// # Errors
+            /// [`Error::BadRing`] naming the value.
+            pub fn check_ring(self, l: u64, n: u64) -> Result<(), Error> {
+                match self { $(RingRule::$variant => $module::$rule::check_ring(l, n),)* }
+            }
+            /// [`RingLaw::finite_flow`].
+            #[cfg(feature = "mpfr")]
+            pub fn finite_flow(self, l: u64, n: u64, p: &Rational) -> Option<FiniteFlow<'static>> {
+                match self { $(RingRule::$variant => $module::$rule::finite_flow(l, n, p),)* }
+            }
+            /// [`RingLaw::stationary_weight`].
+            #[cfg(feature = "mpfr")]
+            pub fn stationary_weight(self, l: u32, config: u32, p: &Rational) -> Option<Rational> {
+                match self { $(RingRule::$variant => $module::$rule::stationary_weight(l, config, p),)* }
+            }
+            /// [`RingLaw::kernel`].
+            #[cfg(feature = "mpfr")]
+            pub fn kernel(self, l: u32, config: u32, p: &Rational) -> Vec<Transition> {
+                match self { $(RingRule::$variant => $module::$rule::kernel(l, config, p),)* }
+            }
+            /// [`RingLaw::kernel_per_step`].
+            pub fn kernel_per_step(self, l: u32) -> u32 {
+                match self { $(RingRule::$variant => $module::$rule::kernel_per_step(l),)* }
+            }
+            /// [`RingLaw::step`].
+            pub fn step<R: Rng + ?Sized>(self, ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64 {
+                match self { $(RingRule::$variant => $module::$rule::step(ring, coin, rng),)* }
+            }
+            /// [`RingLaw::sample`].
+            pub fn sample<R: Rng + ?Sized>(self, ring: &mut Ring, n: usize, p: f64, rng: &mut R) -> bool {
+                match self { $(RingRule::$variant => $module::$rule::sample(ring, n, p, rng),)* }
+            }
+        }
+    };
+}
+
+ring_registry! {
+    RandomSequential => random_sequential::RandomSequential, "random-sequential", Some(Model::RandomSequential);
+    Parallel => parallel::Parallel, "parallel", Some(Model::Parallel);
+    Rule184 => rule_184::Rule184, "rule-184", Some(Model::Rule184);
+    BackwardOrdered => backward_ordered::BackwardOrdered, "backward-ordered", Some(Model::BackwardOrdered);
+    ForwardOrdered => forward_ordered::ForwardOrdered, "forward-ordered", Some(Model::ForwardOrdered);
+    SublatticeParallel => sublattice_parallel::SublatticeParallel, "sublattice-parallel", Some(Model::SublatticeParallel);
+    BackwardSweep => backward_sweep::BackwardSweep, "backward-sweep", Some(Model::BackwardOrdered);
+    ForwardSweep => forward_sweep::ForwardSweep, "forward-sweep", Some(Model::ForwardOrdered);
+    Shuffled => shuffled::Shuffled, "shuffled", None;
+}
+
+impl RingRule {
+    /// Parses a CLI name.
+    ///
+    /// # Errors
+    /// [`Error::Unknown`] naming the bad name and listing the good ones.
+    pub fn from_name(name: &str) -> Result<RingRule, Error> {
+        RingRule::ALL
+            .iter()
+            .copied()
+            .find(|m| m.cli_name() == name)
+            .ok_or_else(|| Error::Unknown {
+                what: "model".into(),
+                name: name.into(),
+                expected: RingRule::ALL
+                    .iter()
+                    .map(|m| m.cli_name())
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+    }
+
+    /// Checks an exact `p`: in (0, 1], and 1 for rule-184.
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] or [`Error::Rule184NeedsPOne`], naming the value exactly.
+    #[cfg(feature = "mpfr")]
+    pub fn check_exact_p(self, p: &Rational) -> Result<(), Error> {
+        crate::proved::check_exact_p(self.limit_model().unwrap_or(Model::Parallel), p)
+    }
+
+    /// Checks an `f64` `p`: in (0, 1], and 1 for rule-184.
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] or [`Error::Rule184NeedsPOne`], naming `p`.
+    pub fn check_p(self, p: f64) -> Result<(), Error> {
+        self.limit_model().unwrap_or(Model::Parallel).check_p(p)
+    }
+}
+
+impl From<Model> for RingRule {
+    /// The finite-ring rule of a limit-law model (same CLI name).
+    fn from(m: Model) -> RingRule {
+        RingRule::from_name(m.cli_name()).expect("every Model is a RingRule")
+    }
+}
+
+impl core::fmt::Display for RingRule {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(self.cli_name())
+    }
 }
 
 impl Model {

@@ -47,3 +47,175 @@ impl LimitLaw for Parallel {
         }
     }
 }
+
+// ---------------------------------------------------------------- finite rings
+
+use super::RingLaw;
+use crate::lattice::{sample_log_concave, uniform_below, Coin, Ring};
+#[cfg(feature = "mpfr")]
+use crate::ring::series::Series;
+#[cfg(feature = "mpfr")]
+use crate::ring::{next_cell, occupied, rpow, FiniteFlow, Outcomes, Transition};
+use rand::Rng;
+#[cfg(feature = "mpfr")]
+use rug::{Integer, Rational};
+
+/// The ratio `b_i / b_{i-1}` of the parallel weights `b_i = a_k (1-p)^i`, `k = kmax - i`,
+/// `a_k = C(N,k) C(M-1,k-1)`: `(1-p) k (k-1) / ((N-k+1)(M-k+1))` with `k = kmax - i + 1`.
+fn weight_ratio(n: u64, m: u64, q: f64, i: u64) -> f64 {
+    let k = (n.min(m) - i + 1) as f64;
+    q * k * (k - 1.0) / ((n as f64 - k + 1.0) * (m as f64 - k + 1.0))
+}
+
+/// The exact one-step kernel of the parallel rule: every movable particle (empty cell
+/// ahead at the start of the step) hops independently with probability `p`.
+#[cfg(feature = "mpfr")]
+pub fn parallel_kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {
+    let movable: Vec<u32> = (0..l)
+        .filter(|&i| occupied(config, i) && !occupied(config, next_cell(i, l)))
+        .collect();
+    let q = Rational::from(1 - p.clone());
+    let mut out = Outcomes::default();
+    for subset in 0u32..(1 << movable.len()) {
+        let mut next = config;
+        for (b, &i) in movable.iter().enumerate() {
+            if (subset >> b) & 1 == 1 {
+                next = (next & !(1 << i)) | (1 << next_cell(i, l));
+            }
+        }
+        let k = subset.count_ones();
+        let prob = rpow(p, k) * rpow(&q, movable.len() as u32 - k);
+        out.add(next, k, prob);
+    }
+    out.into_transitions()
+}
+
+/// The parallel step on the lattice (also rule-184's, with `p = 1`): left to right, a
+/// particle whose cell ahead was empty at the start of the step hops with probability
+/// `p`; a particle that just hopped is skipped; cell 0's start state is remembered for
+/// the particle in cell `L-1`.
+pub fn parallel_step<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64 {
+    let cells = &mut ring.cells;
+    let l = cells.len();
+    if l < 2 {
+        return 0;
+    }
+    let cell0_at_start = cells[0];
+    let mut hops = 0;
+    let mut i = 0;
+    while i < l {
+        if cells[i] == 1 {
+            let (j, ahead_empty) = if i + 1 == l {
+                (0, cell0_at_start == 0)
+            } else {
+                (i + 1, cells[i + 1] == 0)
+            };
+            if ahead_empty && coin.toss(rng) {
+                cells[i] = 0;
+                cells[j] = 1;
+                hops += 1;
+                i += 2;
+                continue;
+            }
+        }
+        i += 1;
+    }
+    hops
+}
+
+/// Finite rings (DESIGN.md 2.4).
+///
+/// # Formula
+/// Stationary weight `(1-p)^{n0}`, `n0` = particles whose cell ahead is occupied. With
+/// `M = L - N`, `kmax = min(N, M)`, `a_k = C(N,k) C(M-1,k-1)`, `w_k = (1-p)^(kmax-k)`:
+/// `J = (p/L) sum_k k a_k w_k / sum_k a_k w_k`, `k = 1..kmax` (at `p = 1`: `kmax / L`).
+/// Summed from `k = kmax` down with the term ratio
+/// `(1-p) k (k-1) / ((N-k+1)(M-k+1))`.
+///
+/// Sampler: `k` with probability proportional to `a_k w_k`, then which `k` particles
+/// have non-zero gaps (uniform), a uniform composition of `M` into `k` positive gaps,
+/// and one uniform offset in `0..L` for every position.
+impl RingLaw for Parallel {
+    #[cfg(feature = "mpfr")]
+    fn finite_flow(l: u64, n: u64, p: &Rational) -> Option<FiniteFlow<'static>> {
+        let m = l - n;
+        let kmax = n.min(m);
+        let q = Rational::from(1 - p.clone());
+        let (qn, qd) = (q.numer().clone(), q.denom().clone());
+        let ratio = move |i: u64| {
+            let k = kmax - i + 1;
+            (
+                Integer::from(&qn * k) * (k - 1),
+                Integer::from(&qd * (n - k + 1)) * (m - k + 1),
+            )
+        };
+        let series = |c0: i64, slope: i64| Series {
+            n: kmax - 1,
+            ratio: Box::new(ratio.clone()),
+            c0,
+            slope,
+        };
+        Some(FiniteFlow::Ratio {
+            factor: Rational::from(p / Integer::from(l)),
+            num: series(kmax as i64, -1),
+            den: series(1, 0),
+        })
+    }
+    #[cfg(feature = "mpfr")]
+    fn stationary_weight(l: u32, config: u32, p: &Rational) -> Option<Rational> {
+        let n0 = (0..l)
+            .filter(|&i| occupied(config, i) && occupied(config, next_cell(i, l)))
+            .count() as u32;
+        Some(rpow(&Rational::from(1 - p.clone()), n0))
+    }
+    #[cfg(feature = "mpfr")]
+    fn kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {
+        parallel_kernel(l, config, p)
+    }
+    fn step<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64 {
+        parallel_step(ring, coin, rng)
+    }
+    fn sample<R: Rng + ?Sized>(ring: &mut Ring, n: usize, p: f64, rng: &mut R) -> bool {
+        let l = ring.cells.len();
+        ring.cells.fill(0);
+        if n == 0 || n == l {
+            ring.cells.fill((n == l) as u8);
+            ring.recount();
+            return true;
+        }
+        let (nn, m) = (n as u64, (l - n) as u64);
+        let kmax = nn.min(m);
+        let q = 1.0 - p;
+        let k = kmax - sample_log_concave(kmax - 1, |i| weight_ratio(nn, m, q, i), rng);
+        // Walk the particles in gap order: particle j has a non-zero gap with the
+        // sequential-selection probability (needed / left); a non-zero gap's length is
+        // read off k - 1 cut points chosen the same way among the M - 1 slots.
+        let offset = uniform_below(rng, l as u64) as usize;
+        let (mut gaps_needed, mut cuts_needed, mut slots_left) = (k, k - 1, m - 1);
+        let mut pos = offset;
+        for j in 0..nn {
+            ring.cells[pos] = 1;
+            let has_gap = gaps_needed > 0 && uniform_below(rng, nn - j) < gaps_needed;
+            let mut gap = 0usize;
+            if has_gap {
+                gaps_needed -= 1;
+                gap = 1;
+                loop {
+                    if slots_left == 0 {
+                        break;
+                    }
+                    let cut = cuts_needed > 0 && uniform_below(rng, slots_left) < cuts_needed;
+                    slots_left -= 1;
+                    if cut {
+                        cuts_needed -= 1;
+                        break;
+                    }
+                    gap += 1;
+                }
+            }
+            pos = (pos + 1 + gap) % l;
+        }
+        ring.recount();
+        true
+    }
+}

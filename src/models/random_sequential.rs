@@ -35,3 +35,76 @@ impl LimitLaw for RandomSequential {
         }
     }
 }
+
+// ---------------------------------------------------------------- finite rings
+
+use super::RingLaw;
+use crate::lattice::{uniform_below, Coin, Ring};
+#[cfg(feature = "mpfr")]
+use crate::ring::{moved, next_cell, occupied, FiniteFlow, Outcomes, Transition};
+use rand::Rng;
+#[cfg(feature = "mpfr")]
+use rug::Rational;
+
+/// One elementary update: a uniformly chosen cell; a particle there with an empty cell
+/// ahead hops with probability `p`. Returns the hops (0 or 1).
+#[inline]
+pub fn elementary_update<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64 {
+    let l = ring.cells.len();
+    let i = uniform_below(rng, l as u64) as usize;
+    if ring.cells[i] == 1 {
+        let j = if i + 1 == l { 0 } else { i + 1 };
+        if ring.cells[j] == 0 && coin.toss(rng) {
+            ring.cells[i] = 0;
+            ring.cells[j] = 1;
+            return 1;
+        }
+    }
+    0
+}
+
+/// Finite rings (DESIGN.md 2.4).
+///
+/// # Formula
+/// Stationary measure uniform; `J(L, N) = p N (L-N) / (L (L-1))`. The kernel is one
+/// elementary update (a time step is `L` of them, [`RingLaw::kernel_per_step`]).
+impl RingLaw for RandomSequential {
+    #[cfg(feature = "mpfr")]
+    fn finite_flow(l: u64, n: u64, p: &Rational) -> Option<FiniteFlow<'static>> {
+        let num = p.clone() * rug::Integer::from(rug::Integer::from(n) * (l - n));
+        Some(FiniteFlow::Closed(num / (rug::Integer::from(l) * (l - 1))))
+    }
+    #[cfg(feature = "mpfr")]
+    fn stationary_weight(_l: u32, _config: u32, _p: &Rational) -> Option<Rational> {
+        Some(Rational::from(1))
+    }
+    #[cfg(feature = "mpfr")]
+    fn kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {
+        let pick = Rational::from((1, l));
+        let mut out = Outcomes::default();
+        for i in 0..l {
+            let j = next_cell(i, l);
+            if occupied(config, i) && !occupied(config, j) {
+                out.add(moved(config, i, j), 1, Rational::from(&pick * p));
+                out.add(config, 0, Rational::from(&pick * (1 - p.clone())));
+            } else {
+                out.add(config, 0, pick.clone());
+            }
+        }
+        out.into_transitions()
+    }
+    fn kernel_per_step(l: u32) -> u32 {
+        l
+    }
+    fn step<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64 {
+        let mut hops = 0;
+        for _ in 0..ring.cells.len() {
+            hops += elementary_update(ring, coin, rng);
+        }
+        hops
+    }
+    fn sample<R: Rng + ?Sized>(ring: &mut Ring, n: usize, _p: f64, rng: &mut R) -> bool {
+        ring.fill_uniform(n, rng);
+        true
+    }
+}

@@ -34,3 +34,43 @@ impl LimitLaw for Rule184 {
         }
     }
 }
+
+// ---------------------------------------------------------------- finite rings
+
+use super::parallel::parallel_step;
+use super::RingLaw;
+use crate::lattice::{Coin, Ring};
+#[cfg(feature = "mpfr")]
+use crate::ring::{FiniteFlow, Transition};
+use rand::Rng;
+#[cfg(feature = "mpfr")]
+use rug::Rational;
+
+/// Finite rings (DESIGN.md 2.4).
+///
+/// # Formula
+/// From any start, after at most `min(N, L-N) - 1` steps every step moves exactly
+/// `min(N, L-N)` particles, so `J = min(N, L-N) / L`. There is no unique stationary
+/// measure (the closed classes are the cycles of the map) and no sampler: start
+/// anywhere and burn in `min(N, L-N) - 1` steps.
+impl RingLaw for Rule184 {
+    #[cfg(feature = "mpfr")]
+    fn finite_flow(l: u64, n: u64, _p: &Rational) -> Option<FiniteFlow<'static>> {
+        Some(FiniteFlow::Closed(Rational::from((n.min(l - n), l))))
+    }
+    #[cfg(feature = "mpfr")]
+    fn stationary_weight(_l: u32, _config: u32, _p: &Rational) -> Option<Rational> {
+        None
+    }
+    #[cfg(feature = "mpfr")]
+    fn kernel(l: u32, config: u32, _p: &Rational) -> Vec<Transition> {
+        super::parallel::parallel_kernel(l, config, &Rational::from(1))
+    }
+    fn step<R: Rng + ?Sized>(ring: &mut Ring, _coin: &Coin, rng: &mut R) -> u64 {
+        parallel_step(ring, &Coin::new(1.0).expect("p = 1"), rng)
+    }
+    fn sample<R: Rng + ?Sized>(ring: &mut Ring, n: usize, _p: f64, rng: &mut R) -> bool {
+        ring.fill_uniform(n, rng);
+        false
+    }
+}

@@ -48,3 +48,157 @@ impl LimitLaw for SublatticeParallel {
         }
     }
 }
+
+// ---------------------------------------------------------------- finite rings
+
+use super::RingLaw;
+use crate::error::Error;
+use crate::lattice::{sample_log_concave, Coin, Ring};
+#[cfg(feature = "mpfr")]
+use crate::ring::series::Series;
+#[cfg(feature = "mpfr")]
+use crate::ring::{next_cell, occupied, rpow, FiniteFlow, Outcomes, Transition};
+use rand::Rng;
+#[cfg(feature = "mpfr")]
+use rug::{Integer, Rational};
+
+/// The ratio `d_i / d_{i-1}` of the weights `d_i = C(m,k) C(m,N-k) (1-p)^i`,
+/// `k = K - i`, `K = min(m, N)`: `(1-p) k (m-N+k) / ((m-k+1)(N-k+1))`, `k = K - i + 1`.
+fn even_count_ratio(m: u64, n: u64, q: f64, i: u64) -> f64 {
+    let k = (m.min(n) - i + 1) as f64;
+    let (m, n) = (m as f64, n as f64);
+    q * k * (m - n + k) / ((m - k + 1.0) * (n - k + 1.0))
+}
+
+/// One half-step: every bond `(i, i+1)` with `i = parity mod 2` in parallel.
+fn half_step<R: Rng + ?Sized>(cells: &mut [u8], parity: usize, coin: &Coin, rng: &mut R) -> u64 {
+    let l = cells.len();
+    let mut hops = 0;
+    let mut i = parity;
+    while i < l {
+        let j = if i + 1 == l { 0 } else { i + 1 };
+        if cells[i] == 1 && cells[j] == 0 && coin.toss(rng) {
+            cells[i] = 0;
+            cells[j] = 1;
+            hops += 1;
+        }
+        i += 2;
+    }
+    hops
+}
+
+#[cfg(feature = "mpfr")]
+fn half_kernel(l: u32, from: &Outcomes, parity: u32, p: &Rational) -> Outcomes {
+    let q = Rational::from(1 - p.clone());
+    let mut out = Outcomes::default();
+    for (cfg, hops, prob) in from.iter() {
+        let bonds: Vec<u32> = (0..l)
+            .filter(|&i| i % 2 == parity && occupied(cfg, i) && !occupied(cfg, next_cell(i, l)))
+            .collect();
+        for subset in 0u32..(1 << bonds.len()) {
+            let mut next = cfg;
+            for (b, &i) in bonds.iter().enumerate() {
+                if (subset >> b) & 1 == 1 {
+                    next = (next & !(1 << i)) | (1 << next_cell(i, l));
+                }
+            }
+            let k = subset.count_ones();
+            let pr = rpow(p, k) * rpow(&q, bonds.len() as u32 - k);
+            out.add(next, hops + k, Rational::from(prob * &pr));
+        }
+    }
+    out
+}
+
+/// Finite rings (DESIGN.md 2.4), `L` even, measured just before the even half-step.
+///
+/// # Formula
+/// Stationary weight `(1-p)^{-n_even}` (rescaled here to `(1-p)^{K - n_even}`,
+/// `K = min(m, N)`, so that `p = 1` stays finite), `m = L/2`, `y = 1/(1-p)`:
+/// `J = p sum_k C(m-1,k-1) C(m-1,N-k) y^k / sum_k C(m,k) C(m,N-k) y^k` per full step;
+/// summed from `k = K` down, the leading terms' ratio is `min(N, L-N) / m`.
+///
+/// Sampler: `k` (particles on even cells) with probability proportional to
+/// `C(m,k) C(m,N-k) y^k`, then `k` uniform even cells and `N-k` uniform odd cells.
+impl RingLaw for SublatticeParallel {
+    fn check_ring(l: u64, _n: u64) -> Result<(), Error> {
+        if l % 2 == 1 {
+            return Err(Error::BadRing {
+                reason: format!("sublattice-parallel needs an even L; L = {l} was given"),
+            });
+        }
+        Ok(())
+    }
+    #[cfg(feature = "mpfr")]
+    fn finite_flow(l: u64, n: u64, p: &Rational) -> Option<FiniteFlow<'static>> {
+        let m = l / 2;
+        let big_k = m.min(n);
+        let q = Rational::from(1 - p.clone());
+        let (qn, qd) = (q.numer().clone(), q.denom().clone());
+        let (qn2, qd2) = (qn.clone(), qd.clone());
+        let den = Series {
+            n: big_k - (n.saturating_sub(m)),
+            ratio: Box::new(move |i| {
+                let k = big_k - i + 1;
+                (
+                    Integer::from(&qn * k) * (m + k - n),
+                    Integer::from(&qd * (m - k + 1)) * (n - k + 1),
+                )
+            }),
+            c0: 1,
+            slope: 0,
+        };
+        let num = Series {
+            n: big_k - (n + 1).saturating_sub(m).max(1),
+            ratio: Box::new(move |i| {
+                let k = big_k - i + 1;
+                (
+                    Integer::from(&qn2 * (k - 1)) * (m + k - 1 - n),
+                    Integer::from(&qd2 * (m - k + 1)) * (n - k + 1),
+                )
+            }),
+            c0: 1,
+            slope: 0,
+        };
+        Some(FiniteFlow::Ratio {
+            factor: Rational::from(p * Rational::from((n.min(l - n), m))),
+            num,
+            den,
+        })
+    }
+    #[cfg(feature = "mpfr")]
+    fn stationary_weight(l: u32, config: u32, p: &Rational) -> Option<Rational> {
+        let n = config.count_ones();
+        let n_even = (0..l)
+            .filter(|&i| i % 2 == 0 && occupied(config, i))
+            .count() as u32;
+        Some(rpow(
+            &Rational::from(1 - p.clone()),
+            (l / 2).min(n) - n_even,
+        ))
+    }
+    #[cfg(feature = "mpfr")]
+    fn kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {
+        let even = half_kernel(l, &Outcomes::start(config), 0, p);
+        half_kernel(l, &even, 1, p).into_transitions()
+    }
+    fn step<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64 {
+        half_step(&mut ring.cells, 0, coin, rng) + half_step(&mut ring.cells, 1, coin, rng)
+    }
+    fn sample<R: Rng + ?Sized>(ring: &mut Ring, n: usize, p: f64, rng: &mut R) -> bool {
+        let l = ring.cells.len();
+        let m = l / 2;
+        let (mu, nu) = (m as u64, n as u64);
+        let big_k = mu.min(nu);
+        let low = nu.saturating_sub(mu);
+        let q = 1.0 - p;
+        let k = if n == 0 || n == l {
+            big_k
+        } else {
+            big_k - sample_log_concave(big_k - low, |i| even_count_ratio(mu, nu, q, i), rng)
+        } as usize;
+        ring.place_uniform_among(0, 2, m, k, rng);
+        ring.place_uniform_among(1, 2, m, n - k, rng);
+        true
+    }
+}

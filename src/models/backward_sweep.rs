@@ -1,0 +1,64 @@
+//! Backward site sweep: one time step updates cells `L-1, L-2, ..., 0` (start `s = L-1`; cell 0 = `s + 1` is updated last), one cell at a time on the
+//! current configuration: a particle in the cell hops with probability `p` if the cell
+//! ahead is empty now. A particle can move again when its new cell comes up later in the
+//! same sweep. This is the literal "site sweep" many people implement for the backward-ordered
+//! rule; its thermodynamic limit is the backward-ordered rule's.
+//!
+//! # Formula
+//! (DESIGN.md 2.3, 2.4.) Stationary weight `(1-p)^{tau_0}` with `tau_0` the occupation of the
+//! special cell 0 (measured between sweeps); the flow is the same for every start cell:
+//! `J(L, N) = p N (L-N) / ((L-1)(L - p N))`.
+//!
+//! Sampler: `tau_0 = 1` with probability `(1-p) N / ((1-p) N + L - N)` (the two-point
+//! law: `C(L-1, N-1) (1-p)` against `C(L-1, N)`), the other particles uniform on cells
+//! `1..L`.
+
+use super::RingLaw;
+use crate::lattice::{uniform_f64, Coin, Ring};
+#[cfg(feature = "mpfr")]
+use crate::ring::{rpow, FiniteFlow, Transition};
+use rand::Rng;
+#[cfg(feature = "mpfr")]
+use rug::{Integer, Rational};
+
+/// The backward site sweep.
+pub struct BackwardSweep;
+
+impl RingLaw for BackwardSweep {
+    #[cfg(feature = "mpfr")]
+    fn finite_flow(l: u64, n: u64, p: &Rational) -> Option<FiniteFlow<'static>> {
+        let num = p.clone() * Integer::from(Integer::from(n) * (l - n));
+        let den = Rational::from(l - 1) * (Rational::from(l) - Rational::from(p * n));
+        Some(FiniteFlow::Closed(num / den))
+    }
+    #[cfg(feature = "mpfr")]
+    fn stationary_weight(_l: u32, config: u32, p: &Rational) -> Option<Rational> {
+        Some(rpow(&Rational::from(1 - p.clone()), config & 1))
+    }
+    #[cfg(feature = "mpfr")]
+    fn kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {
+        super::forward_sweep::sweep_kernel(l, config, p, (0..l).rev())
+    }
+    fn step<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64 {
+        let cells = &mut ring.cells;
+        let l = cells.len();
+        let mut hops = 0;
+        for i in (0..l).rev() {
+            let j = if i + 1 == l { 0 } else { i + 1 };
+            if cells[i] == 1 && cells[j] == 0 && coin.toss(rng) {
+                cells[i] = 0;
+                cells[j] = 1;
+                hops += 1;
+            }
+        }
+        hops
+    }
+    fn sample<R: Rng + ?Sized>(ring: &mut Ring, n: usize, p: f64, rng: &mut R) -> bool {
+        let l = ring.cells.len();
+        let (nf, mf) = (n as f64, (l - n) as f64);
+        let q = 1.0 - p;
+        let tau = n > 0 && (n == l || uniform_f64(rng) * (q * nf + mf) < q * nf);
+        super::forward_sweep::place_with_cell0(ring, n, tau, rng);
+        true
+    }
+}

@@ -1,0 +1,99 @@
+//! Forward site sweep: one time step updates cells `0, 1, ..., L-1` (start `s = 0`), one cell at a time on the
+//! current configuration: a particle in the cell hops with probability `p` if the cell
+//! ahead is empty now. A particle can move again when its new cell comes up later in the
+//! same sweep. This is the literal "site sweep" many people implement for the forward-ordered
+//! rule; its thermodynamic limit is the forward-ordered rule's.
+//!
+//! # Formula
+//! (DESIGN.md 2.3, 2.4.) Stationary weight `(1-p)^{1 - tau_0}` with `tau_0` the occupation of the
+//! special cell 0 (measured between sweeps); the flow is the same for every start cell:
+//! `J(L, N) = p N (L-N) / ((L-1)(L - p (L-N)))`.
+//!
+//! Sampler: `tau_0 = 1` with probability `N / (N + (1-p)(L-N))` (the two-point law:
+//! `C(L-1, N-1)` against `C(L-1, N) (1-p)`), the other particles uniform on cells
+//! `1..L`.
+
+use super::RingLaw;
+use crate::lattice::{uniform_f64, Coin, Ring};
+#[cfg(feature = "mpfr")]
+use crate::ring::{moved, next_cell, occupied, rpow, FiniteFlow, Outcomes, Transition};
+use rand::Rng;
+#[cfg(feature = "mpfr")]
+use rug::{Integer, Rational};
+
+/// The forward site sweep.
+pub struct ForwardSweep;
+
+/// The exact kernel of a site sweep visiting the cells in `order`, each update on the
+/// current configuration (shared by both sweeps).
+#[cfg(feature = "mpfr")]
+pub fn sweep_kernel(
+    l: u32,
+    config: u32,
+    p: &Rational,
+    order: impl Iterator<Item = u32>,
+) -> Vec<Transition> {
+    let q = Rational::from(1 - p.clone());
+    let mut out = Outcomes::start(config);
+    for i in order {
+        let j = next_cell(i, l);
+        let mut next = Outcomes::default();
+        for (cfg, hops, prob) in out.iter() {
+            if occupied(cfg, i) && !occupied(cfg, j) {
+                next.add(moved(cfg, i, j), hops + 1, Rational::from(prob * p));
+                next.add(cfg, hops, Rational::from(prob * &q));
+            } else {
+                next.add(cfg, hops, prob.clone());
+            }
+        }
+        out = next;
+    }
+    out.into_transitions()
+}
+
+/// Places `tau` (0 or 1) particles on cell 0 and the other `n - tau` uniformly on cells
+/// `1..L`.
+pub fn place_with_cell0<R: Rng + ?Sized>(ring: &mut Ring, n: usize, tau: bool, rng: &mut R) {
+    let l = ring.cells.len();
+    ring.cells[0] = tau as u8;
+    ring.place_uniform_among(1, 1, l - 1, n - tau as usize, rng);
+}
+
+impl RingLaw for ForwardSweep {
+    #[cfg(feature = "mpfr")]
+    fn finite_flow(l: u64, n: u64, p: &Rational) -> Option<FiniteFlow<'static>> {
+        let num = p.clone() * Integer::from(Integer::from(n) * (l - n));
+        let den = Rational::from(l - 1) * (Rational::from(l) - Rational::from(p * (l - n)));
+        Some(FiniteFlow::Closed(num / den))
+    }
+    #[cfg(feature = "mpfr")]
+    fn stationary_weight(_l: u32, config: u32, p: &Rational) -> Option<Rational> {
+        Some(rpow(&Rational::from(1 - p.clone()), 1 - (config & 1)))
+    }
+    #[cfg(feature = "mpfr")]
+    fn kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {
+        sweep_kernel(l, config, p, 0..l)
+    }
+    fn step<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64 {
+        let cells = &mut ring.cells;
+        let l = cells.len();
+        let mut hops = 0;
+        for i in 0..l {
+            let j = if i + 1 == l { 0 } else { i + 1 };
+            if cells[i] == 1 && cells[j] == 0 && coin.toss(rng) {
+                cells[i] = 0;
+                cells[j] = 1;
+                hops += 1;
+            }
+        }
+        hops
+    }
+    fn sample<R: Rng + ?Sized>(ring: &mut Ring, n: usize, p: f64, rng: &mut R) -> bool {
+        let l = ring.cells.len();
+        let (nf, mf) = (n as f64, (l - n) as f64);
+        let q = 1.0 - p;
+        let tau = n > 0 && (n == l || uniform_f64(rng) * (nf + q * mf) < nf);
+        place_with_cell0(ring, n, tau, rng);
+        true
+    }
+}
