@@ -39,7 +39,9 @@ fn lengths_for(rule: RingRule) -> Vec<u32> {
 #[test]
 fn design_spot_value_parallel_l10_n5() {
     // DESIGN.md 2.4: mean hops per step 535/334, so J = 535/3340 (= 107/668).
-    let j = flow_exact(RingRule::Parallel, 10, 5, &q(1, 2)).unwrap().unwrap();
+    let j = flow_exact(RingRule::Parallel, 10, 5, &q(1, 2))
+        .unwrap()
+        .unwrap();
     assert_eq!(j, q(535, 3340));
     let s = solver::solve(RingRule::Parallel, 10, 5, &q(1, 2)).unwrap();
     assert_eq!(s.flow().unwrap(), q(535, 3340));
@@ -55,7 +57,8 @@ fn closed_forms_equal_the_exact_solver_for_every_n_l4_to_10() {
                     let sol = solver::solve(rule, l, n, &p).unwrap();
                     for class in &sol.classes {
                         assert_eq!(
-                            class.flow, closed,
+                            class.flow,
+                            closed,
                             "{rule} L={l} N={n} p={p}: class of {} states",
                             class.states.len()
                         );
@@ -75,9 +78,17 @@ fn stationary_measures_of_design_2_4_hold_exactly() {
             for n in 1..l {
                 for p in [q(1, 2), q(2, 5), q(9, 10)] {
                     let sol = solver::solve(rule, l, n, &p).unwrap();
-                    assert_eq!(sol.classes.len(), 1, "{rule} L={l} N={n} p={p} is irreducible");
+                    assert_eq!(
+                        sol.classes.len(),
+                        1,
+                        "{rule} L={l} N={n} p={p} is irreducible"
+                    );
                     let class = &sol.classes[0];
-                    assert_eq!(class.states.len() as u64, binomial(l, n), "{rule}: every state recurrent");
+                    assert_eq!(
+                        class.states.len() as u64,
+                        binomial(l, n),
+                        "{rule}: every state recurrent"
+                    );
                     let weights: Vec<Rational> = class
                         .states
                         .iter()
@@ -133,9 +144,16 @@ fn shuffled_lies_strictly_between_parallel_and_backward_ordered() {
     for l in 4..=8u32 {
         for p in [q(1, 2), q(2, 5), q(9, 10)] {
             for n in 1..l {
-                let sh = solver::solve(RingRule::Shuffled, l, n, &p).unwrap().flow().unwrap();
-                let par = flow_exact(RingRule::Parallel, l as u64, n as u64, &p).unwrap().unwrap();
-                let bo = flow_exact(RingRule::BackwardOrdered, l as u64, n as u64, &p).unwrap().unwrap();
+                let sh = solver::solve(RingRule::Shuffled, l, n, &p)
+                    .unwrap()
+                    .flow()
+                    .unwrap();
+                let par = flow_exact(RingRule::Parallel, l as u64, n as u64, &p)
+                    .unwrap()
+                    .unwrap();
+                let bo = flow_exact(RingRule::BackwardOrdered, l as u64, n as u64, &p)
+                    .unwrap()
+                    .unwrap();
                 if n == 1 {
                     // One particle: all three are p/L.
                     let pl = Rational::from(&p / l);
@@ -152,20 +170,50 @@ fn shuffled_lies_strictly_between_parallel_and_backward_ordered() {
 fn edge_cases_follow_design_2_4() {
     let p = q(9, 10);
     for rule in CLOSED_FORM {
-        let p = if rule == RingRule::Rule184 { q(1, 1) } else { p.clone() };
+        let p = if rule == RingRule::Rule184 {
+            q(1, 1)
+        } else {
+            p.clone()
+        };
         for l in [2u64, 4, 10] {
-            assert_eq!(flow_exact(rule, l, 0, &p).unwrap().unwrap(), 0, "{rule} N=0");
+            assert_eq!(
+                flow_exact(rule, l, 0, &p).unwrap().unwrap(),
+                0,
+                "{rule} N=0"
+            );
             // N = L: 0 (not p^L from C(-1, 0) = 1).
-            assert_eq!(flow_exact(rule, l, l, &p).unwrap().unwrap(), 0, "{rule} N=L");
+            assert_eq!(
+                flow_exact(rule, l, l, &p).unwrap().unwrap(),
+                0,
+                "{rule} N=L"
+            );
         }
         if rule != RingRule::SublatticeParallel {
-            assert_eq!(flow_exact(rule, 1, 1, &p).unwrap().unwrap(), 0, "{rule} L=1 full");
-            assert_eq!(flow_exact(rule, 1, 0, &p).unwrap().unwrap(), 0, "{rule} L=1 empty");
+            assert_eq!(
+                flow_exact(rule, 1, 1, &p).unwrap().unwrap(),
+                0,
+                "{rule} L=1 full"
+            );
+            assert_eq!(
+                flow_exact(rule, 1, 0, &p).unwrap().unwrap(),
+                0,
+                "{rule} L=1 empty"
+            );
         }
     }
     // p = 1 stays finite (rescaled weights): parallel min(N, M)/L, sublattice 2 min/L.
-    assert_eq!(flow_exact(RingRule::Parallel, 10, 3, &q(1, 1)).unwrap().unwrap(), q(3, 10));
-    assert_eq!(flow_exact(RingRule::SublatticeParallel, 10, 7, &q(1, 1)).unwrap().unwrap(), q(6, 10));
+    assert_eq!(
+        flow_exact(RingRule::Parallel, 10, 3, &q(1, 1))
+            .unwrap()
+            .unwrap(),
+        q(3, 10)
+    );
+    assert_eq!(
+        flow_exact(RingRule::SublatticeParallel, 10, 7, &q(1, 1))
+            .unwrap()
+            .unwrap(),
+        q(6, 10)
+    );
     // Bad rings.
     assert!(flow_exact(RingRule::Parallel, 0, 0, &p).is_err());
     assert!(flow_exact(RingRule::Parallel, 5, 6, &p).is_err());
@@ -178,8 +226,16 @@ fn edge_cases_follow_design_2_4() {
 #[test]
 fn decimals_agree_with_the_exact_fraction() {
     for rule in CLOSED_FORM {
-        for (l, n, p) in [(1000u64, 300u64, q(9, 10)), (998, 499, q(1, 3)), (2000, 1999, q(1, 2))] {
-            let p = if rule == RingRule::Rule184 { q(1, 1) } else { p };
+        for (l, n, p) in [
+            (1000u64, 300u64, q(9, 10)),
+            (998, 499, q(1, 3)),
+            (2000, 1999, q(1, 2)),
+        ] {
+            let p = if rule == RingRule::Rule184 {
+                q(1, 1)
+            } else {
+                p
+            };
             let exact = flow_exact(rule, l, n, &p).unwrap().unwrap();
             let (neg, s, e) = round_significant(&exact, 40);
             let want = decimal_from_digits(neg, &s, e);
@@ -201,12 +257,17 @@ fn parallel_finite_size_correction_tends_to_p_over_4() {
     };
     let mut errors = Vec::new();
     for l in [1000u64, 4000, 16000] {
-        let (lo, hi) = flow_enclosure(RingRule::Parallel, l, l / 2, &p, bits).unwrap().unwrap();
+        let (lo, hi) = flow_enclosure(RingRule::Parallel, l, l / 2, &p, bits)
+            .unwrap()
+            .unwrap();
         let j = Float::with_val(bits, &lo + &hi) / 2u32;
         let scaled = Float::with_val(bits, &j - &j_inf) * l;
         errors.push((scaled - 0.125f64).to_f64().abs());
     }
     // Each quadrupling of L cuts the error by about 4 (O(1/L)).
-    assert!(errors[1] < errors[0] / 3.0 && errors[2] < errors[1] / 3.0, "{errors:?}");
+    assert!(
+        errors[1] < errors[0] / 3.0 && errors[2] < errors[1] / 3.0,
+        "{errors:?}"
+    );
     assert!(errors[2] < 1e-3, "{errors:?}");
 }

@@ -1,0 +1,266 @@
+//! The reference lattice: invariants (proptest), value stability (insta), each rule's
+//! step against its own exact kernel and each stationary sampler against the exact
+//! measure (chi-square).
+//!
+//! Statistical tests: `ALPHA = 1e-6` per test and fixed seeds from `Pcg64Mcg` (through
+//! [`replica_rng`]), so the verdicts are deterministic; with correct code each test
+//! would fail for a fraction `ALPHA` of all seeds (the chi-square approximation holds
+//! because every pooled cell has an expected count of at least `MIN_EXPECTED`).
+
+use asep_oracle::lattice::{replica_rng, Coin, Ring};
+use asep_oracle::models::random_sequential::elementary_update;
+use asep_oracle::models::RingRule;
+use asep_oracle::ring::configurations;
+use proptest::prelude::*;
+use rug::Rational;
+use statrs::distribution::{ChiSquared, ContinuousCDF};
+use std::collections::BTreeMap;
+
+/// The false-alarm rate of each chi-square test.
+const ALPHA: f64 = 1e-6;
+/// Pool outcome cells whose expected count is below this.
+const MIN_EXPECTED: f64 = 5.0;
+/// One-step transitions drawn per start configuration.
+const STEP_SAMPLES: usize = 40_000;
+/// Configurations drawn per sampler test.
+const SAMPLER_SAMPLES: usize = 60_000;
+
+/// The chi-square p-value of `observed` counts against `expected` probabilities
+/// (both keyed alike); an observed key with zero expected probability fails at once.
+fn chi_square_p_value<K: Ord + Clone + std::fmt::Debug>(
+    observed: &BTreeMap<K, u64>,
+    expected: &BTreeMap<K, f64>,
+    total: u64,
+) -> f64 {
+    for k in observed.keys() {
+        assert!(
+            expected.contains_key(k),
+            "outcome {k:?} is impossible under the exact law"
+        );
+    }
+    let (mut stat, mut cells) = (0.0, 0usize);
+    let (mut pool_o, mut pool_e) = (0.0, 0.0);
+    for (k, &prob) in expected {
+        let e = prob * total as f64;
+        let o = *observed.get(k).unwrap_or(&0) as f64;
+        if e < MIN_EXPECTED {
+            pool_o += o;
+            pool_e += e;
+        } else {
+            stat += (o - e) * (o - e) / e;
+            cells += 1;
+        }
+    }
+    if pool_e > 0.0 {
+        if pool_e >= MIN_EXPECTED {
+            stat += (pool_o - pool_e) * (pool_o - pool_e) / pool_e;
+            cells += 1;
+        } else {
+            // Too little mass to test by chi-square: it must be rare.
+            assert!(
+                pool_o <= 5.0 * MIN_EXPECTED,
+                "pooled rare outcomes seen {pool_o} times"
+            );
+        }
+    }
+    if cells < 2 {
+        return 1.0; // a single outcome: checked by the key test above
+    }
+    ChiSquared::new((cells - 1) as f64).unwrap().sf(stat)
+}
+
+fn rat(p: f64) -> Rational {
+    Rational::from_f64(p).unwrap()
+}
+
+fn cases() -> Vec<(RingRule, u32, u32, f64)> {
+    let mut v = Vec::new();
+    for &rule in RingRule::ALL {
+        let p = if rule == RingRule::Rule184 { 1.0 } else { 0.75 };
+        v.push((rule, 6, 3, p));
+        if rule != RingRule::SublatticeParallel {
+            v.push((
+                rule,
+                7,
+                5,
+                if rule == RingRule::Rule184 { 1.0 } else { 0.5 },
+            ));
+        } else {
+            v.push((rule, 8, 5, 0.5));
+        }
+    }
+    v
+}
+
+#[test]
+fn each_step_matches_its_exact_kernel() {
+    for (case, (rule, l, n, p)) in cases().into_iter().enumerate() {
+        let coin = Coin::new(p).unwrap();
+        let pr = rat(p);
+        for (which, &start) in configurations(l, n).iter().step_by(7).take(3).enumerate() {
+            let kernel = rule.kernel(l, start, &pr);
+            let expected: BTreeMap<(u32, u32), f64> = kernel
+                .iter()
+                .map(|t| ((t.next, t.hops), t.prob.to_f64()))
+                .collect();
+            let mut rng = replica_rng(1000 + 10 * case as u64 + which as u64);
+            let mut observed = BTreeMap::new();
+            let mut ring = Ring::from_bits(l, start as u64);
+            for _ in 0..STEP_SAMPLES {
+                ring.cells
+                    .copy_from_slice(&Ring::from_bits(l, start as u64).cells);
+                ring.recount();
+                // Random-sequential's kernel is one elementary update.
+                let hops = if rule == RingRule::RandomSequential {
+                    elementary_update(&mut ring, &coin, &mut rng)
+                } else {
+                    rule.step(&mut ring, &coin, &mut rng)
+                };
+                *observed
+                    .entry((ring.to_bits() as u32, hops as u32))
+                    .or_insert(0u64) += 1;
+            }
+            let pv = chi_square_p_value(&observed, &expected, STEP_SAMPLES as u64);
+            assert!(
+                pv > ALPHA,
+                "{rule} L={l} N={n} p={p} start={start:b}: p-value {pv:e}"
+            );
+        }
+    }
+}
+
+#[test]
+fn each_exact_sampler_matches_the_exact_measure() {
+    for (case, (rule, l, n, p)) in cases().into_iter().enumerate() {
+        let pr = rat(p);
+        let states = configurations(l, n);
+        let weights: Option<Vec<Rational>> = states
+            .iter()
+            .map(|&c| rule.stationary_weight(l, c, &pr))
+            .collect();
+        let mut rng = replica_rng(2000 + case as u64);
+        let mut ring = Ring::empty(l as u64).unwrap();
+        let exact = rule.sample(&mut ring, n as usize, p, &mut rng);
+        let Some(weights) = weights else {
+            // Shuffled and rule-184 have no exact sampler and say so.
+            assert!(!exact, "{rule}");
+            continue;
+        };
+        assert!(exact, "{rule} has an exact sampler");
+        let z: Rational = weights.iter().sum();
+        let expected: BTreeMap<u32, f64> = states
+            .iter()
+            .zip(&weights)
+            .map(|(&c, w)| (c, Rational::from(w / &z).to_f64()))
+            .collect();
+        let mut observed = BTreeMap::new();
+        for _ in 0..SAMPLER_SAMPLES {
+            rule.sample(&mut ring, n as usize, p, &mut rng);
+            assert_eq!(ring.particles(), n as usize);
+            *observed.entry(ring.to_bits() as u32).or_insert(0u64) += 1;
+        }
+        let pv = chi_square_p_value(&observed, &expected, SAMPLER_SAMPLES as u64);
+        assert!(pv > ALPHA, "{rule} L={l} N={n} p={p}: p-value {pv:e}");
+    }
+}
+
+#[test]
+fn samplers_are_exact_at_larger_sizes_in_the_mean() {
+    // The parallel sampler's k law at a ring too large to enumerate: the mean number of
+    // movable particles equals J L / p exactly (J from the closed form).
+    let (l, n, p) = (200u64, 60usize, 0.75);
+    let j = asep_oracle::ring::flow_exact(RingRule::Parallel, l, n as u64, &rat(p))
+        .unwrap()
+        .unwrap();
+    let mean_k = j.to_f64() * l as f64 / p;
+    let mut rng = replica_rng(77);
+    let mut ring = Ring::empty(l).unwrap();
+    const DRAWS: usize = 20_000;
+    let (mut s, mut s2) = (0.0, 0.0);
+    for _ in 0..DRAWS {
+        RingRule::Parallel.sample(&mut ring, n, p, &mut rng);
+        let k = (0..l as usize)
+            .filter(|&i| ring.cells[i] == 1 && ring.cells[(i + 1) % l as usize] == 0)
+            .count() as f64;
+        s += k;
+        s2 += k * k;
+    }
+    let m = s / DRAWS as f64;
+    let se = ((s2 / DRAWS as f64 - m * m) / DRAWS as f64).sqrt();
+    // |z| < 5 fails with probability about 6e-7 (normal approximation, ALPHA-sized).
+    assert!(
+        ((m - mean_k) / se).abs() < 5.0,
+        "mean k {m} vs exact {mean_k} (se {se})"
+    );
+}
+
+fn hop_bound(rule: RingRule, l: usize, n: usize) -> usize {
+    match rule {
+        RingRule::Parallel | RingRule::Rule184 => n.min(l - n),
+        RingRule::SublatticeParallel => 2 * n.min(l - n),
+        RingRule::BackwardOrdered | RingRule::Shuffled => n,
+        RingRule::ForwardOrdered => l - n,
+        _ => l, // random-sequential, sweeps: at most one hop per cell update
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+    #[test]
+    fn steps_conserve_particles_and_count_hops(
+        rule_index in 0usize..9,
+        half_l in 1usize..20,
+        odd in any::<bool>(),
+        density in 0.0f64..=1.0,
+        p in 0.01f64..=1.0,
+        seed in any::<u64>(),
+    ) {
+        let rule = RingRule::ALL[rule_index];
+        let l = if rule == RingRule::SublatticeParallel || !odd { 2 * half_l } else { 2 * half_l + 1 };
+        let n = ((l as f64) * density).round() as usize;
+        let p = if rule == RingRule::Rule184 { 1.0 } else { p };
+        let coin = Coin::new(p).unwrap();
+        let mut rng = replica_rng(seed);
+        let mut ring = Ring::empty(l as u64).unwrap();
+        rule.sample(&mut ring, n, p, &mut rng);
+        prop_assert_eq!(ring.particles(), n);
+        for _ in 0..20 {
+            let before: usize = ring.cells.iter().enumerate().map(|(i, &c)| i * c as usize).sum();
+            let hops = rule.step(&mut ring, &coin, &mut rng) as usize;
+            // Exclusion: every cell holds 0 or 1; conservation: N unchanged.
+            prop_assert!(ring.cells.iter().all(|&c| c <= 1));
+            prop_assert_eq!(ring.cells.iter().map(|&c| c as usize).sum::<usize>(), n);
+            // Each hop moves one particle one cell forward: the sum of positions grows by
+            // the hops, mod L.
+            let after: usize = ring.cells.iter().enumerate().map(|(i, &c)| i * c as usize).sum();
+            prop_assert_eq!((before + hops) % l, after % l);
+            prop_assert!(hops <= hop_bound(rule, l, n), "{} hops > bound", hops);
+        }
+    }
+}
+
+#[test]
+fn trajectories_are_value_stable() {
+    // Pinned trajectories: any change to a step, a sampler, the coin or the seed
+    // derivation shows up here.
+    let mut out = String::new();
+    for &rule in RingRule::ALL {
+        let (l, n) = (16u64, 6usize);
+        let p = if rule == RingRule::Rule184 { 1.0 } else { 0.75 };
+        let coin = Coin::new(p).unwrap();
+        let mut rng = replica_rng(asep_oracle::lattice::replica_seed(2024, 0));
+        let mut ring = Ring::empty(l).unwrap();
+        rule.sample(&mut ring, n, p, &mut rng);
+        out.push_str(&format!("{rule} p={p}\n"));
+        for _ in 0..6 {
+            let row: String = ring
+                .cells
+                .iter()
+                .map(|&c| if c == 1 { '#' } else { '.' })
+                .collect();
+            let h = rule.step(&mut ring, &coin, &mut rng);
+            out.push_str(&format!("  {row}  -> {h} hops\n"));
+        }
+    }
+    insta::assert_snapshot!(out);
+}
