@@ -62,7 +62,7 @@ impl Coin {
             return Err(Error::out_of_range("p", p, "(0, 1]"));
         }
         Ok(Coin {
-            threshold: (p < 1.0).then(|| (p * 18_446_744_073_709_551_616.0) as u64),
+            threshold: (p < 1.0).then_some((p * 18_446_744_073_709_551_616.0) as u64),
         })
     }
     /// The probability, as given.

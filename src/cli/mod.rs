@@ -2,6 +2,8 @@
 
 mod extrema;
 mod output;
+mod ring;
+mod simulate;
 mod table;
 
 use asep_oracle::Error;
@@ -22,6 +24,8 @@ struct Cli {
 enum Command {
     Table(table::Args),
     Extrema(extrema::Args),
+    Ring(ring::Args),
+    Simulate(simulate::Args),
 }
 
 /// A failure of a subcommand.
@@ -59,6 +63,8 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Table(a) => table::run(a),
         Command::Extrema(a) => extrema::run(a),
+        Command::Ring(a) => ring::run(a),
+        Command::Simulate(a) => simulate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -86,4 +92,9 @@ pub fn model(name: &str) -> Result<asep_oracle::Model, Failure> {
 /// Parses a calibration name.
 pub fn calibration(name: &str) -> Result<asep_oracle::Calibration, Failure> {
     Ok(asep_oracle::Calibration::from_name(name)?)
+}
+
+/// Parses a finite-ring rule name (the six models, the sweeps, shuffled).
+pub fn ring_rule(name: &str) -> Result<asep_oracle::RingRule, Failure> {
+    Ok(asep_oracle::RingRule::from_name(name)?)
 }

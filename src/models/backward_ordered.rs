@@ -71,8 +71,7 @@ pub fn backward_finite_flow(l: u64, n: u64, p: &Rational) -> FiniteFlow<'static>
         return FiniteFlow::Closed(Rational::from((n, l)));
     }
     let (pn, pd) = (p.numer().clone(), p.denom().clone());
-    let first =
-        (p.clone() * Integer::from(Integer::from(n) * (l - n))) / (Integer::from(l) * (l - 1));
+    let first = (p.clone() * (Integer::from(n) * (l - n))) / (Integer::from(l) * (l - 1));
     FiniteFlow::Scaled {
         factor: first,
         sum: Series {
@@ -108,7 +107,7 @@ impl RingLaw for BackwardOrdered {
     }
     #[cfg(feature = "mpfr")]
     fn kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {
-        let q = Rational::from(1 - p.clone());
+        let q: Rational = 1 - p.clone();
         let mut out = Outcomes::start(config);
         if config.count_ones() == l {
             return out.into_transitions();

@@ -27,13 +27,13 @@ pub struct BackwardSweep;
 impl RingLaw for BackwardSweep {
     #[cfg(feature = "mpfr")]
     fn finite_flow(l: u64, n: u64, p: &Rational) -> Option<FiniteFlow<'static>> {
-        let num = p.clone() * Integer::from(Integer::from(n) * (l - n));
+        let num = p.clone() * (Integer::from(n) * (l - n));
         let den = Rational::from(l - 1) * (Rational::from(l) - Rational::from(p * n));
         Some(FiniteFlow::Closed(num / den))
     }
     #[cfg(feature = "mpfr")]
     fn stationary_weight(_l: u32, config: u32, p: &Rational) -> Option<Rational> {
-        Some(rpow(&Rational::from(1 - p.clone()), config & 1))
+        Some(rpow(&(1 - p.clone()), config & 1))
     }
     #[cfg(feature = "mpfr")]
     fn kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {

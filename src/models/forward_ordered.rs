@@ -76,7 +76,7 @@ impl RingLaw for ForwardOrdered {
     }
     #[cfg(feature = "mpfr")]
     fn kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {
-        let q = Rational::from(1 - p.clone());
+        let q: Rational = 1 - p.clone();
         // Outcomes over the new occupation built particle by particle from 0.
         let mut out = Outcomes::start(0);
         for x in (0..l).filter(|&i| occupied(config, i)) {

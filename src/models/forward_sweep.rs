@@ -33,7 +33,7 @@ pub fn sweep_kernel(
     p: &Rational,
     order: impl Iterator<Item = u32>,
 ) -> Vec<Transition> {
-    let q = Rational::from(1 - p.clone());
+    let q: Rational = 1 - p.clone();
     let mut out = Outcomes::start(config);
     for i in order {
         let j = next_cell(i, l);
@@ -62,13 +62,13 @@ pub fn place_with_cell0<R: Rng + ?Sized>(ring: &mut Ring, n: usize, tau: bool, r
 impl RingLaw for ForwardSweep {
     #[cfg(feature = "mpfr")]
     fn finite_flow(l: u64, n: u64, p: &Rational) -> Option<FiniteFlow<'static>> {
-        let num = p.clone() * Integer::from(Integer::from(n) * (l - n));
+        let num = p.clone() * (Integer::from(n) * (l - n));
         let den = Rational::from(l - 1) * (Rational::from(l) - Rational::from(p * (l - n)));
         Some(FiniteFlow::Closed(num / den))
     }
     #[cfg(feature = "mpfr")]
     fn stationary_weight(_l: u32, config: u32, p: &Rational) -> Option<Rational> {
-        Some(rpow(&Rational::from(1 - p.clone()), 1 - (config & 1)))
+        Some(rpow(&(1 - p.clone()), 1 - (config & 1)))
     }
     #[cfg(feature = "mpfr")]
     fn kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {

@@ -74,7 +74,7 @@ pub fn parallel_kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {
     let movable: Vec<u32> = (0..l)
         .filter(|&i| occupied(config, i) && !occupied(config, next_cell(i, l)))
         .collect();
-    let q = Rational::from(1 - p.clone());
+    let q: Rational = 1 - p.clone();
     let mut out = Outcomes::default();
     for subset in 0u32..(1 << movable.len()) {
         let mut next = config;
@@ -140,7 +140,7 @@ impl RingLaw for Parallel {
     fn finite_flow(l: u64, n: u64, p: &Rational) -> Option<FiniteFlow<'static>> {
         let m = l - n;
         let kmax = n.min(m);
-        let q = Rational::from(1 - p.clone());
+        let q: Rational = 1 - p.clone();
         let (qn, qd) = (q.numer().clone(), q.denom().clone());
         let ratio = move |i: u64| {
             let k = kmax - i + 1;
@@ -166,7 +166,7 @@ impl RingLaw for Parallel {
         let n0 = (0..l)
             .filter(|&i| occupied(config, i) && occupied(config, next_cell(i, l)))
             .count() as u32;
-        Some(rpow(&Rational::from(1 - p.clone()), n0))
+        Some(rpow(&(1 - p.clone()), n0))
     }
     #[cfg(feature = "mpfr")]
     fn kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {

@@ -71,7 +71,7 @@ pub fn elementary_update<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mu
 impl RingLaw for RandomSequential {
     #[cfg(feature = "mpfr")]
     fn finite_flow(l: u64, n: u64, p: &Rational) -> Option<FiniteFlow<'static>> {
-        let num = p.clone() * rug::Integer::from(rug::Integer::from(n) * (l - n));
+        let num = p.clone() * (rug::Integer::from(n) * (l - n));
         Some(FiniteFlow::Closed(num / (rug::Integer::from(l) * (l - 1))))
     }
     #[cfg(feature = "mpfr")]
@@ -86,7 +86,7 @@ impl RingLaw for RandomSequential {
             let j = next_cell(i, l);
             if occupied(config, i) && !occupied(config, j) {
                 out.add(moved(config, i, j), 1, Rational::from(&pick * p));
-                out.add(config, 0, Rational::from(&pick * (1 - p.clone())));
+                out.add(config, 0, &pick * (1 - p.clone()));
             } else {
                 out.add(config, 0, pick.clone());
             }

@@ -39,7 +39,7 @@ impl RingLaw for Shuffled {
     /// `N!` orders.
     #[cfg(feature = "mpfr")]
     fn kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {
-        let q = Rational::from(1 - p.clone());
+        let q: Rational = 1 - p.clone();
         let start: Vec<u8> = (0..l)
             .filter(|&i| (config >> i) & 1 == 1)
             .map(|i| i as u8)

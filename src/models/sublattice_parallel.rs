@@ -89,7 +89,7 @@ fn half_step<R: Rng + ?Sized>(cells: &mut [u8], parity: usize, coin: &Coin, rng:
 
 #[cfg(feature = "mpfr")]
 fn half_kernel(l: u32, from: &Outcomes, parity: u32, p: &Rational) -> Outcomes {
-    let q = Rational::from(1 - p.clone());
+    let q: Rational = 1 - p.clone();
     let mut out = Outcomes::default();
     for (cfg, hops, prob) in from.iter() {
         let bonds: Vec<u32> = (0..l)
@@ -133,7 +133,7 @@ impl RingLaw for SublatticeParallel {
     fn finite_flow(l: u64, n: u64, p: &Rational) -> Option<FiniteFlow<'static>> {
         let m = l / 2;
         let big_k = m.min(n);
-        let q = Rational::from(1 - p.clone());
+        let q: Rational = 1 - p.clone();
         let (qn, qd) = (q.numer().clone(), q.denom().clone());
         let (qn2, qd2) = (qn.clone(), qd.clone());
         let den = Series {
@@ -161,7 +161,7 @@ impl RingLaw for SublatticeParallel {
             slope: 0,
         };
         Some(FiniteFlow::Ratio {
-            factor: Rational::from(p * Rational::from((n.min(l - n), m))),
+            factor: (p * Rational::from((n.min(l - n), m))),
             num,
             den,
         })
@@ -172,10 +172,7 @@ impl RingLaw for SublatticeParallel {
         let n_even = (0..l)
             .filter(|&i| i % 2 == 0 && occupied(config, i))
             .count() as u32;
-        Some(rpow(
-            &Rational::from(1 - p.clone()),
-            (l / 2).min(n) - n_even,
-        ))
+        Some(rpow(&(1 - p.clone()), (l / 2).min(n) - n_even))
     }
     #[cfg(feature = "mpfr")]
     fn kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {

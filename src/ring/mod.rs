@@ -57,17 +57,17 @@ pub enum FiniteFlow<'a> {
 }
 
 impl FiniteFlow<'_> {
-    fn exact(&self) -> Rational {
+    /// The exact value.
+    pub fn exact(&self) -> Rational {
         match self {
             FiniteFlow::Closed(q) => q.clone(),
-            FiniteFlow::Scaled { factor, sum } => Rational::from(factor * sum.exact()),
-            FiniteFlow::Ratio { factor, num, den } => {
-                Rational::from(factor * num.exact()) / den.exact()
-            }
+            FiniteFlow::Scaled { factor, sum } => factor * sum.exact(),
+            FiniteFlow::Ratio { factor, num, den } => (factor * num.exact()) / den.exact(),
         }
     }
 
-    fn enclose(&self, bits: u32) -> (Float, Float) {
+    /// A proved enclosure at `bits` bits, streamed.
+    pub fn enclose(&self, bits: u32) -> (Float, Float) {
         match self {
             FiniteFlow::Closed(q) => (
                 Float::with_val_round(bits, q, Round::Down).0,

@@ -62,7 +62,8 @@ impl Series<'_> {
     /// The exact value.
     pub fn exact(&self) -> Rational {
         let head = Rational::from(self.weight(0));
-        if self.n == 0 {
+        if self.n == 0 || (self.ratio)(1).0 == 0 {
+            // t_1 = 0 and so every later term (p = 1 makes every ratio 0).
             return head;
         }
         let s = self.split(1, self.n + 1);

@@ -349,7 +349,7 @@ fn verify(
     }
     let num: Vec<Integer> = pi
         .iter()
-        .map(|x| Integer::from(x.numer() * Integer::from(&d / x.denom())))
+        .map(|x| x.numer() * Integer::from(&d / x.denom()))
         .collect();
     if num.iter().sum::<Integer>() != d {
         return false;
@@ -358,7 +358,7 @@ fn verify(
     for (i, &v) in class.iter().enumerate() {
         for (w, q) in &rows[v] {
             let j = local[*w];
-            let m = Integer::from(q.numer() * Integer::from(&e / q.denom()));
+            let m = q.numer() * Integer::from(&e / q.denom());
             acc[j] += &num[i] * m;
         }
     }

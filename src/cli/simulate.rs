@@ -1,0 +1,125 @@
+//! `simulate`: independent replicas of the reference lattice, one row per replica.
+
+use super::{Failure, Format, Table};
+use asep_oracle::lattice::{replica_rng, replica_seed, Coin, Ring, MAX_CELLS};
+use asep_oracle::models::RingRule;
+use asep_oracle::proved::nearest_f64;
+use asep_oracle::ring;
+use rug::Rational;
+
+/// Runs R independent replicas of T steps on the reference lattice.
+///
+/// Columns: replica,seed,steps,hops,flow with flow = hops / (L T) (the f64 nearest to
+/// the exact ratio). Replica i uses the seed splitmix64(S ^ splitmix64(i + 1)) (printed)
+/// and the generator Pcg64Mcg built from it (asep_oracle::lattice::replica_rng), so the
+/// output is byte-identical for the same arguments. Each replica starts from an exact
+/// sample of the stationary measure (random-sequential, parallel, the ordered rules,
+/// sublattice-parallel, the sweeps); shuffled starts uniform with a default burn-in of
+/// 10 ceil(L^1.5) steps (relaxation grows like L^1.5), rule-184 uniform with a burn-in of
+/// min(N, L-N) - 1 steps (after which every step moves min(N, L-N) particles). The coin
+/// has probability the f64 nearest to p, exactly.
+///
+/// Example: asep-oracle simulate --model parallel --L 1000 --N 300 --p 0.9 --steps 1000 --replicas 4 --seed 1
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Update rule: random-sequential, parallel, rule-184, backward-ordered,
+    /// forward-ordered, sublattice-parallel, backward-sweep, forward-sweep, shuffled.
+    #[arg(long)]
+    model: String,
+    /// Number of cells L (even for sublattice-parallel).
+    #[arg(long = "L")]
+    l: u64,
+    /// Number of particles N, 0 <= N <= L.
+    #[arg(long = "N")]
+    n: u64,
+    /// Hop probability in (0, 1] (rule-184: 1 only).
+    #[arg(long, default_value = "1")]
+    p: String,
+    /// Time steps measured per replica (at least 1).
+    #[arg(long)]
+    steps: u64,
+    /// Number of independent replicas (at least 1).
+    #[arg(long, default_value_t = 10)]
+    replicas: u64,
+    /// Master seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Steps run and discarded before measuring (default: 0 from an exact stationary
+    /// sample; see above for shuffled and rule-184).
+    #[arg(long)]
+    burn_in: Option<u64>,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Csv)]
+    format: Format,
+}
+
+/// Bytes available for the lattice, from /proc/meminfo's MemAvailable when readable.
+fn memory_available() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+pub fn run(args: Args) -> Result<(), Failure> {
+    let rule = super::ring_rule(&args.model)?;
+    let p_exact = super::exact("p", &args.p)?;
+    ring::check(rule, args.l, args.n, &p_exact)?;
+    let (l, n) = (args.l, args.n);
+    if args.steps == 0 {
+        return Err(Failure::BadInput(
+            "steps = 0: at least one step is needed".into(),
+        ));
+    }
+    if args.replicas == 0 {
+        return Err(Failure::BadInput(
+            "replicas = 0: at least one replica is needed".into(),
+        ));
+    }
+    if l > MAX_CELLS {
+        return Err(Failure::BadInput(format!(
+            "L = {l} exceeds the lattice's limit {MAX_CELLS}"
+        )));
+    }
+    let bytes = l + if rule == RingRule::Shuffled { 4 * n } else { 0 };
+    if let Some(avail) = memory_available() {
+        if bytes > avail {
+            return Err(Failure::BadInput(format!(
+                "L = {l} needs about {bytes} bytes, more than the {avail} bytes available"
+            )));
+        }
+    }
+    let p = nearest_f64(&p_exact);
+    let coin = Coin::new(p)?;
+    let burn_in = args.burn_in.unwrap_or(match rule {
+        RingRule::Shuffled => 10 * (l as f64).powf(1.5).ceil() as u64,
+        RingRule::Rule184 => n.min(l - n).saturating_sub(1),
+        _ => 0,
+    });
+    let mut table = Table::new(&["replica", "seed", "steps", "hops", "flow"]);
+    let mut ring = Ring::empty(l)?;
+    for i in 0..args.replicas {
+        let seed = replica_seed(args.seed, i);
+        let mut rng = replica_rng(seed);
+        rule.sample(&mut ring, n as usize, p, &mut rng);
+        for _ in 0..burn_in {
+            rule.step(&mut ring, &coin, &mut rng);
+        }
+        let mut hops: u128 = 0;
+        for _ in 0..args.steps {
+            hops += rule.step(&mut ring, &coin, &mut rng) as u128;
+        }
+        let flow = nearest_f64(&Rational::from((
+            rug::Integer::from(hops),
+            rug::Integer::from(l) * args.steps,
+        )));
+        table.push(vec![
+            i.to_string(),
+            seed.to_string(),
+            args.steps.to_string(),
+            hops.to_string(),
+            super::output::shortest(flow),
+        ]);
+    }
+    table.print(args.format)
+}
