@@ -44,6 +44,7 @@ pub mod parse;
 pub mod proved;
 #[cfg(feature = "mpfr")]
 pub mod ring;
+pub mod road;
 pub mod scalar;
 pub mod units;
 

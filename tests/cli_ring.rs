@@ -263,3 +263,18 @@ fn simulate_shuffled_is_near_its_exact_flow() {
     let t = (mean - 88956909955.0 / 683522645136.0) / (var / r).sqrt();
     assert!(t.abs() < 6.0, "mean {mean}, t = {t}");
 }
+
+#[test]
+fn road_follows_design_2_7() {
+    // l = 993 m, c = 7.5 m, nu = 1: L = 67 (plain rounding of 66.45 would give 66 and a
+    // cell of 15.05 m > 2c); the one vehicle at p = 0.9 on 67 cells has J = 0.9 / 67.
+    let (code, out, _) = run(&["road", "--length", "993", "--vehicles", "1", "--p", "0.9"]);
+    assert_eq!(code, 0);
+    let row: Vec<&str> = out.lines().nth(1).unwrap().split(',').collect();
+    assert_eq!(row[4], "67");
+    assert_eq!(row[5], (993.0f64 / 67.0).to_string());
+    assert_eq!(row[12], (0.9f64 / 67.0).to_string());
+    let (code, out, err) = run(&["road", "--length", "750", "--vehicles", "100"]);
+    assert_eq!((code, out.as_str()), (2, ""));
+    assert!(err.contains("nu = 100"), "{err}");
+}

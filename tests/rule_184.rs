@@ -23,7 +23,11 @@ fn bit_step_is_the_lattice_step() {
         for c in 0..(1u32 << l) {
             let mut ring = Ring::from_bits(l, c as u64);
             let hops = RingRule::Rule184.step(&mut ring, &coin, &mut rng);
-            assert_eq!((ring.to_bits() as u32, hops as u32), step_bits(c, l), "L={l} c={c:b}");
+            assert_eq!(
+                (ring.to_bits() as u32, hops as u32),
+                step_bits(c, l),
+                "L={l} c={c:b}"
+            );
         }
     }
 }
@@ -42,7 +46,10 @@ fn transient_lasts_at_most_min_minus_one_steps_exhaustively_to_l16() {
             let bound = target.saturating_sub(1);
             for t in 0..bound + l {
                 let (next, hops) = step_bits(cfg, l);
-                assert!(hops >= last, "L={l} start={c:b}: hops fell from {last} to {hops} at step {t}");
+                assert!(
+                    hops >= last,
+                    "L={l} start={c:b}: hops fell from {last} to {hops} at step {t}"
+                );
                 if hops < target {
                     transient = t + 1;
                 }

@@ -3,6 +3,7 @@
 mod extrema;
 mod output;
 mod ring;
+mod road;
 mod simulate;
 mod table;
 
@@ -26,6 +27,7 @@ enum Command {
     Extrema(extrema::Args),
     Ring(ring::Args),
     Simulate(simulate::Args),
+    Road(road::Args),
 }
 
 /// A failure of a subcommand.
@@ -65,6 +67,7 @@ pub fn main() -> ExitCode {
         Command::Extrema(a) => extrema::run(a),
         Command::Ring(a) => ring::run(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::Road(a) => road::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,124 @@
+//! `road`: a calibrated lattice for a real road (DESIGN.md 2.7) and its exact flow.
+
+use super::{Failure, Format, Table};
+use asep_oracle::format::exact_rational;
+use asep_oracle::models::RingRule;
+use asep_oracle::proved::nearest_f64;
+use asep_oracle::ring;
+use asep_oracle::road::RoadLattice;
+use asep_oracle::units::RealWorldUnits;
+
+/// A calibrated lattice for a real road: nu vehicles of length c on a circuit of l metres.
+///
+/// L is the integer nearest to l / (c f(rho_rw)) in [ceil(l/2c), floor(l/c)] with
+/// L > nu (even for sublattice-parallel), so the realised cell d' = l/L keeps
+/// c <= d' <= 2c. Columns: length_m,vehicles,rho_rw,target_cells,L,cell_size_m,
+/// rho_ca_target,rho_ca,rounding_error,density_per_km,model,p,flow,flow_per_hour,
+/// speed_km_per_h, where flow is the exact finite-ring flow J(L, nu, p) (17 digits),
+/// flow_per_hour = 3600 J / dt and speed_km_per_h = 3.6 (J L / nu) d' / dt (the realised
+/// d', not f).
+///
+/// Example: asep-oracle road --length 993 --vehicles 1 --model parallel --p 0.9
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Road (circuit) length l in metres.
+    #[arg(long)]
+    length: f64,
+    /// Number of vehicles nu.
+    #[arg(long)]
+    vehicles: u64,
+    /// Vehicle length c in metres.
+    #[arg(long, default_value_t = 7.5)]
+    vehicle_length: f64,
+    /// Time step dt in seconds.
+    #[arg(long, default_value_t = 1.0)]
+    time_step: f64,
+    /// Calibration: linear (f = 2 - rho), identity, max.
+    #[arg(long, default_value = "linear")]
+    calibration: String,
+    /// Update rule for the flow columns (any ring rule; shuffled only when L <= 10).
+    #[arg(long, default_value = "parallel")]
+    model: String,
+    /// Hop probability in (0, 1], exact decimal or fraction.
+    #[arg(long, default_value = "1")]
+    p: String,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Csv)]
+    format: Format,
+}
+
+fn num(x: f64) -> String {
+    super::output::shortest(x)
+}
+
+pub fn run(args: Args) -> Result<(), Failure> {
+    let rule = super::ring_rule(&args.model)?;
+    let calibration = super::calibration(&args.calibration)?;
+    let p = super::exact("p", &args.p)?;
+    rule.check_exact_p(&p)?;
+    let units = RealWorldUnits::new(args.vehicle_length, args.time_step)?;
+    let road = RoadLattice::new(
+        args.length,
+        args.vehicles,
+        units,
+        calibration,
+        rule == RingRule::SublatticeParallel,
+    )?;
+    let (l, n) = (road.cells, road.vehicles);
+    let flow = if rule == RingRule::Shuffled {
+        if l > 10 {
+            return Err(Failure::BadInput(format!(
+                "shuffled is solved exactly only for L <= 10; this road needs L = {l}"
+            )));
+        }
+        if n == 0 {
+            0.0
+        } else {
+            nearest_f64(&ring::solver::solve(rule, l as u32, n as u32, &p)?.flow()?)
+        }
+    } else {
+        let d = ring::flow_decimal(rule, l, n, &p, 17)?.expect("closed-form rule");
+        d.parse::<f64>()
+            .map_err(|e| Failure::BadInput(format!("internal: {e}")))?
+    };
+    let v_ca = if n == 0 {
+        0.0
+    } else {
+        flow * l as f64 / n as f64
+    };
+    let mut table = Table::new(&[
+        "length_m",
+        "vehicles",
+        "rho_rw",
+        "target_cells",
+        "L",
+        "cell_size_m",
+        "rho_ca_target",
+        "rho_ca",
+        "rounding_error",
+        "density_per_km",
+        "model",
+        "p",
+        "flow",
+        "flow_per_hour",
+        "speed_km_per_h",
+    ]);
+    table.push(vec![
+        num(road.length_m),
+        n.to_string(),
+        num(road.rho_rw),
+        num(road.target_cells),
+        l.to_string(),
+        num(road.cell_size_m),
+        num(road.rho_ca_target),
+        num(road.rho_ca),
+        num(road.rounding_error),
+        num(road.density_per_km()),
+        rule.cli_name().to_string(),
+        exact_rational(&p),
+        num(flow),
+        num(road.flow_per_hour(flow)),
+        num(road.speed_km_per_h(v_ca)),
+    ]);
+    table.print(args.format)
+}
