@@ -264,3 +264,28 @@ fn trajectories_are_value_stable() {
     }
     insta::assert_snapshot!(out);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+    #[test]
+    fn block_parallel_step_equals_the_plain_step_draw_for_draw(
+        l in 1usize..400,
+        density in 0.0f64..=1.0,
+        p in 0.05f64..=1.0,
+        seed in any::<u64>(),
+    ) {
+        use asep_oracle::models::parallel::{parallel_step, parallel_step_plain};
+        let coin = Coin::new(p).unwrap();
+        let mut rng = replica_rng(seed);
+        let mut a = Ring::empty(l as u64).unwrap();
+        a.fill_uniform(((l as f64) * density).round() as usize, &mut rng);
+        let mut b = a.clone();
+        let (mut ra, mut rb) = (replica_rng(seed ^ 1), replica_rng(seed ^ 1));
+        for _ in 0..10 {
+            let ha = parallel_step(&mut a, &coin, &mut ra);
+            let hb = parallel_step_plain(&mut b, &coin, &mut rb);
+            prop_assert_eq!(ha, hb);
+            prop_assert_eq!(&a.cells, &b.cells);
+        }
+    }
+}

@@ -90,19 +90,30 @@ pub fn parallel_kernel(l: u32, config: u32, p: &Rational) -> Vec<Transition> {
     out.into_transitions()
 }
 
-/// The parallel step on the lattice (also rule-184's, with `p = 1`): left to right, a
-/// particle whose cell ahead was empty at the start of the step hops with probability
-/// `p`; a particle that just hopped is skipped; cell 0's start state is remembered for
-/// the particle in cell `L-1`.
-pub fn parallel_step<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64 {
-    let cells = &mut ring.cells;
-    let l = cells.len();
+/// The parallel step, written plainly (the reference for [`parallel_step`]): left to
+/// right, a particle whose cell ahead was empty at the start of the step hops with
+/// probability `p`; a particle that just hopped is skipped; cell 0's start state is
+/// remembered for the particle in cell `L-1`. Coins are drawn for the movable particles
+/// in increasing cell order.
+pub fn parallel_step_plain<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64 {
+    let l = ring.cells.len();
     if l < 2 {
         return 0;
     }
-    let cell0_at_start = cells[0];
+    let cell0_at_start = ring.cells[0];
+    plain_from(&mut ring.cells, 0, cell0_at_start, coin, rng)
+}
+
+/// The plain loop from cell `i` to the end (cell `i` is known to hold its start state).
+fn plain_from<R: Rng + ?Sized>(
+    cells: &mut [u8],
+    mut i: usize,
+    cell0_at_start: u8,
+    coin: &Coin,
+    rng: &mut R,
+) -> u64 {
+    let l = cells.len();
     let mut hops = 0;
-    let mut i = 0;
     while i < l {
         if cells[i] == 1 {
             let (j, ahead_empty) = if i + 1 == l {
@@ -121,6 +132,69 @@ pub fn parallel_step<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R)
         i += 1;
     }
     hops
+}
+
+/// Bit `j` = byte `j` of 8 bytes that are each 0 or 1 (the multiply places byte `j` at
+/// bit `56 + j` with no carries: every partial product is a distinct power of two).
+#[inline]
+fn pack8(b: &[u8]) -> u64 {
+    let x = u64::from_le_bytes(b.try_into().expect("8 bytes"));
+    x.wrapping_mul(0x0102_0408_1020_4080) >> 56
+}
+
+/// The parallel step on the lattice (also rule-184's, with `p = 1`), the same as
+/// [`parallel_step_plain`] draw for draw (tested), 64 cells at a time: the start-state
+/// occupation of a block is packed into a word, the movable particles are
+/// `occ & !ahead`, coins are drawn for them in increasing order, and only the cells that
+/// change are written. A particle that moved into the next block's first cell is masked
+/// out of that block's start state.
+pub fn parallel_step<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64 {
+    let cells = &mut ring.cells;
+    let l = cells.len();
+    if l < 128 {
+        return parallel_step_plain(ring, coin, rng);
+    }
+    let cell0_at_start = cells[0];
+    let blocks = l / 64;
+    let mut moved_in = false;
+    let mut hops = 0u64;
+    for b in 0..blocks {
+        let base = 64 * b;
+        let block = &cells[base..base + 64];
+        let mut occ = 0u64;
+        for k in 0..8 {
+            occ |= pack8(&block[8 * k..8 * k + 8]) << (8 * k);
+        }
+        if moved_in {
+            occ &= !1;
+        }
+        let next_first = if base + 64 < l {
+            cells[base + 64]
+        } else {
+            cell0_at_start
+        };
+        let ahead = (occ >> 1) | ((next_first as u64) << 63);
+        let mut movable = occ & !ahead;
+        let mut hop = 0u64;
+        while movable != 0 {
+            let t = movable.trailing_zeros();
+            movable &= movable - 1;
+            if coin.toss(rng) {
+                hop |= 1 << t;
+            }
+        }
+        moved_in = hop >> 63 == 1;
+        hops += hop.count_ones() as u64;
+        while hop != 0 {
+            let t = hop.trailing_zeros() as usize;
+            hop &= hop - 1;
+            cells[base + t] = 0;
+            let j = base + t + 1;
+            cells[if j == l { 0 } else { j }] = 1;
+        }
+    }
+    let start = 64 * blocks + moved_in as usize;
+    hops + plain_from(cells, start, cell0_at_start, coin, rng)
 }
 
 /// Finite rings (DESIGN.md 2.4).
