@@ -1,4 +1,5 @@
 //! The `ring` and `simulate` subcommands, through the binary.
+#![cfg(feature = "mpfr")]
 
 use std::process::Command;
 

@@ -6,6 +6,7 @@
 //! [`replica_rng`]), so the verdicts are deterministic; with correct code each test
 //! would fail for a fraction `ALPHA` of all seeds (the chi-square approximation holds
 //! because every pooled cell has an expected count of at least `MIN_EXPECTED`).
+#![cfg(feature = "mpfr")]
 
 use asep_oracle::lattice::{replica_rng, Coin, Ring};
 use asep_oracle::models::random_sequential::elementary_update;

@@ -1,5 +1,6 @@
 //! Exact finite rings: closed forms against the exact solver, stationary measures, the
 //! shuffled rule's known values, edge cases and the decimal path (DESIGN.md 2.4).
+#![cfg(feature = "mpfr")]
 
 use asep_oracle::format::{decimal_from_digits, round_significant};
 use asep_oracle::models::RingRule;

@@ -132,16 +132,21 @@ pub fn flow_enclosure(
     p: &Rational,
     bits: u32,
 ) -> Result<Option<(Float, Float)>, Error> {
+    check_decimal(rule, l, n, p)?;
+    if n == 0 || n == l {
+        return Ok(Some((Float::new(bits), Float::new(bits))));
+    }
+    Ok(rule.finite_flow(l, n, p).map(|f| f.enclose(bits)))
+}
+
+fn check_decimal(rule: RingRule, l: u64, n: u64, p: &Rational) -> Result<(), Error> {
     check(rule, l, n, p)?;
     if l > DECIMAL_MAX_L {
         return Err(Error::BadRing {
             reason: format!("L = {l} exceeds the decimal path's limit {DECIMAL_MAX_L}"),
         });
     }
-    if n == 0 || n == l {
-        return Ok(Some((Float::new(bits), Float::new(bits))));
-    }
-    Ok(rule.finite_flow(l, n, p).map(|f| f.enclose(bits)))
+    Ok(())
 }
 
 /// `digits` significant digits of `x`, or `None` when `x` is not a finite non-zero number.
@@ -198,13 +203,13 @@ pub fn flow_decimal(
     digits: usize,
 ) -> Result<Option<String>, Error> {
     crate::proved::check_digits(digits)?;
-    if flow_enclosure(rule, l, n, p, 64)?.is_none() {
-        return Ok(None);
-    }
+    check_decimal(rule, l, n, p)?;
     if n == 0 || n == l {
         return Ok(Some("0".into()));
     }
-    let flow = rule.finite_flow(l, n, p).expect("checked above");
+    let Some(flow) = rule.finite_flow(l, n, p) else {
+        return Ok(None);
+    };
     ziv_digits(digits, start_bits(digits, l), |bits| flow.enclose(bits)).map(Some)
 }
 
