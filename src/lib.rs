@@ -15,6 +15,10 @@
 //! - `proved` (feature `mpfr`): proved decimal digits and correctly rounded `f64`.
 //! - `accuracy` (feature `mpfr`): the error in ulps of every f32/f64 formula, naive,
 //!   stable and shipped, against MPFR.
+//! - [`lattice`]: the reference ring simulator's shared parts (each rule's step is in its
+//!   module); `ring` (feature `mpfr`): exact finite-ring flows, kernels and the solver.
+//! - [`RingRule`]: the registry of every rule with finite-ring support (adds the site
+//!   sweeps and shuffled to the six [`Model`]s).
 //!
 //! Conventions, formulas and sources: `DESIGN.md` and each module's docs.
 //!
@@ -39,11 +43,15 @@ pub mod flow;
 pub mod format;
 #[cfg(feature = "mpfr")]
 pub mod golden;
+pub mod lattice;
 pub mod models;
 #[cfg(feature = "mpfr")]
 pub mod parse;
 #[cfg(feature = "mpfr")]
 pub mod proved;
+#[cfg(feature = "mpfr")]
+pub mod ring;
+pub mod road;
 pub mod scalar;
 pub mod units;
 
@@ -52,5 +60,5 @@ pub use error::Error;
 pub use flow::{
     calibrated_flow, calibrated_velocity, flow_limit, rho_ca, rho_rw, velocity_limit, Quantity,
 };
-pub use models::Model;
+pub use models::{Model, RingRule};
 pub use scalar::Real;

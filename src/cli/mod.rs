@@ -5,6 +5,9 @@ mod extrema;
 mod golden;
 mod output;
 mod plot;
+mod ring;
+mod road;
+mod simulate;
 mod table;
 
 use asep_oracle::Error;
@@ -28,6 +31,9 @@ enum Command {
     Golden(golden::Args),
     Plot(plot::Args),
     Accuracy(accuracy::Args),
+    Ring(ring::Args),
+    Simulate(simulate::Args),
+    Road(road::Args),
 }
 
 /// A failure of a subcommand.
@@ -67,6 +73,9 @@ pub fn main() -> ExitCode {
         Command::Golden(a) => golden::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Accuracy(a) => accuracy::run(a),
+        Command::Ring(a) => ring::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Road(a) => road::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -94,4 +103,9 @@ pub fn model(name: &str) -> Result<asep_oracle::Model, Failure> {
 /// Parses a calibration name.
 pub fn calibration(name: &str) -> Result<asep_oracle::Calibration, Failure> {
     Ok(asep_oracle::Calibration::from_name(name)?)
+}
+
+/// Parses a finite-ring rule name (the six models, the sweeps, shuffled).
+pub fn ring_rule(name: &str) -> Result<asep_oracle::RingRule, Failure> {
+    Ok(asep_oracle::RingRule::from_name(name)?)
 }
