@@ -1,5 +1,5 @@
 //! The `ring` and `simulate` subcommands, through the binary.
-#![cfg(feature = "mpfr")]
+#![cfg(feature = "cli")]
 
 use std::process::Command;
 
