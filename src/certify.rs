@@ -50,6 +50,12 @@ pub struct Checkpoint {
     pub method: Method,
     /// Independent replica means.
     pub replicas: Vec<f64>,
+    /// `L / N`: a flow times this is the velocity in hops per particle per time step.
+    pub velocity_scale: f64,
+    /// For a calibrated lattice of a real road: `d' / c` (realised cell size over vehicle
+    /// length, DESIGN.md 2.7) and the units, so that velocities are also reported in
+    /// vehicle lengths per time step and km/h.
+    pub real_world: Option<(f64, crate::units::RealWorldUnits)>,
 }
 
 /// Accept or reject.
@@ -99,6 +105,12 @@ pub struct CheckpointResult {
     pub detectable_relative_bias: f64,
     /// The verdict.
     pub verdict: Verdict,
+    /// The velocity (hops per particle per step): exact, estimate, confidence interval
+    /// (the flow's, scaled by `L / N`: the same test).
+    pub velocity: (f64, f64, (f64, f64)),
+    /// The velocity in calibrated real-world units, when the checkpoint has them:
+    /// `(exact, estimate)` in vehicle lengths per step and `(exact, estimate)` in km/h.
+    pub velocity_real_world: Option<((f64, f64), (f64, f64))>,
 }
 
 /// A certificate: every checkpoint's result under one family-wise alpha.
@@ -194,7 +206,7 @@ impl Certificate {
 }
 
 /// The columns of [`Certificate::to_csv`].
-pub const CERTIFICATE_COLUMNS: [&str; 14] = [
+pub const CERTIFICATE_COLUMNS: [&str; 22] = [
     "checkpoint",
     "method",
     "replicas",
@@ -209,6 +221,14 @@ pub const CERTIFICATE_COLUMNS: [&str; 14] = [
     "ci_high",
     "detectable_relative_bias",
     "verdict",
+    "velocity_exact",
+    "velocity_estimate",
+    "velocity_ci_low",
+    "velocity_ci_high",
+    "velocity_rw_exact",
+    "velocity_rw_estimate",
+    "speed_km_per_h_exact",
+    "speed_km_per_h_estimate",
 ];
 
 impl CheckpointResult {
@@ -232,7 +252,17 @@ impl CheckpointResult {
             format!("{:e}", self.ci.1),
             format!("{:e}", self.detectable_relative_bias),
             self.verdict.to_string(),
+            format!("{:e}", self.velocity.0),
+            format!("{:e}", self.velocity.1),
+            format!("{:e}", self.velocity.2 .0),
+            format!("{:e}", self.velocity.2 .1),
         ]
+        .into_iter()
+        .chain(match self.velocity_real_world {
+            Some(((ve, vm), (ke, km))) => [ve, vm, ke, km].map(|x| format!("{x:e}")),
+            None => [const { String::new() }; 4],
+        })
+        .collect()
     }
 }
 
@@ -311,6 +341,20 @@ pub fn certify_checkpoints(checkpoints: &[Checkpoint], alpha: f64) -> Result<Cer
 }
 
 fn evaluate(c: &Checkpoint, bonferroni: f64) -> CheckpointResult {
+    let mut r = evaluate_flow(c, bonferroni);
+    let k = c.velocity_scale;
+    r.velocity = (r.target * k, r.estimate * k, (r.ci.0 * k, r.ci.1 * k));
+    r.velocity_real_world = c.real_world.map(|(ratio, units)| {
+        let (ve, vm) = (r.velocity.0 * ratio, r.velocity.1 * ratio);
+        (
+            (ve, vm),
+            (units.speed_km_per_h(ve), units.speed_km_per_h(vm)),
+        )
+    });
+    r
+}
+
+fn evaluate_flow(c: &Checkpoint, bonferroni: f64) -> CheckpointResult {
     let n = c.replicas.len();
     let (mean, se) = if n >= 2 {
         mean_and_se(&c.replicas)
@@ -343,6 +387,8 @@ fn evaluate(c: &Checkpoint, bonferroni: f64) -> CheckpointResult {
                 } else {
                     Verdict::Rejected
                 },
+                velocity: (0.0, 0.0, (0.0, 0.0)),
+                velocity_real_world: None,
             }
         }
         Method::StudentT => {
@@ -378,8 +424,296 @@ fn evaluate(c: &Checkpoint, bonferroni: f64) -> CheckpointResult {
                 ci: (mean - t_crit * se, mean + t_crit * se),
                 detectable_relative_bias: detect,
                 verdict: Verdict::Certified,
+                velocity: (0.0, 0.0, (0.0, 0.0)),
+                velocity_real_world: None,
             }
         }
+    }
+}
+
+/// The most hops one time step of `rule` can make on a ring of `l` cells and `n`
+/// particles; a replica flow lies in `[0, max_hops_per_step / L]`.
+///
+/// Each hop needs a particle and the empty cell ahead: parallel and rule-184 move at
+/// most `min(N, L-N)` particles, sublattice-parallel that per half-step; the cluster
+/// rules and shuffled move each particle at most once (`N`), forward-ordered at most
+/// the sum of the gaps (`L - N`); random-sequential makes `L` elementary updates and the
+/// sweeps `L` cell updates, each at most one hop (a forward sweep with `N = 1`, `p = 1`
+/// does make `L`: DESIGN.md section 4).
+pub fn max_hops_per_step(rule: crate::models::RingRule, l: u64, n: u64) -> u64 {
+    use crate::models::RingRule;
+    let m = n.min(l - n);
+    match rule {
+        RingRule::Parallel | RingRule::Rule184 => m,
+        RingRule::SublatticeParallel => 2 * m,
+        RingRule::BackwardOrdered | RingRule::Shuffled => n,
+        RingRule::ForwardOrdered => l - n,
+        _ => l,
+    }
+}
+
+/// `true` when the rule has zero-variance dynamics at this `p` after its transient:
+/// every rule at `p = 1` except random-sequential and shuffled, whose random order
+/// remains (DESIGN.md section 4).
+pub fn is_deterministic(rule: crate::models::RingRule, p: f64) -> bool {
+    use crate::models::RingRule;
+    p == 1.0 && !matches!(rule, RingRule::RandomSequential | RingRule::Shuffled)
+}
+
+#[cfg(feature = "mpfr")]
+pub use ring_certification::*;
+
+#[cfg(feature = "mpfr")]
+mod ring_certification {
+    use super::*;
+    use crate::lattice::{default_burn_in, replica_seed, run_replica, Coin, Ring};
+    use crate::models::RingRule;
+    use crate::proved::nearest_f64;
+    use rug::Rational;
+
+    /// A ring to certify at: rule, `L`, `N` and the exact `p`.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct RingPoint {
+        /// The update rule.
+        pub rule: RingRule,
+        /// Cells.
+        pub l: u64,
+        /// Particles.
+        pub n: u64,
+        /// The hop probability, exactly (the simulator gets the nearest `f64`).
+        pub p: Rational,
+    }
+
+    impl RingPoint {
+        /// A checked ring point.
+        ///
+        /// # Errors
+        /// [`Error::BadRing`] or [`Error::OutOfRange`] (`N > L`, `L = 0`, odd `L` for the
+        /// sublattice rule, `p` outside (0, 1], rule-184 with `p != 1`), and `N = 0` or
+        /// `N = L` (nothing moves: nothing to certify).
+        pub fn new(rule: RingRule, l: u64, n: u64, p: Rational) -> Result<RingPoint, Error> {
+            crate::ring::check(rule, l, n, &p)?;
+            if n == 0 || n == l {
+                return Err(Error::BadRing {
+                    reason: format!(
+                        "N = {n} on L = {l}: nothing moves, there is nothing to certify"
+                    ),
+                });
+            }
+            Ok(RingPoint { rule, l, n, p })
+        }
+
+        /// A label for reports: `parallel L=100 N=30 p=0.9`.
+        pub fn label(&self) -> String {
+            format!(
+                "{} L={} N={} p={}",
+                self.rule,
+                self.l,
+                self.n,
+                crate::format::exact_rational(&self.p)
+            )
+        }
+
+        /// The exact finite-ring flow as the nearest `f64`: from the rule's closed form
+        /// (a proved enclosure narrowed until both ends round alike), or from the exact
+        /// small-ring solver for shuffled (L <= 10).
+        ///
+        /// # Errors
+        /// [`Error::Unsupported`] for shuffled beyond the solver's size.
+        pub fn exact_flow(&self) -> Result<f64, Error> {
+            if self.rule == RingRule::Shuffled {
+                if self.l > 10 {
+                    return Err(Error::Unsupported {
+                        reason: format!(
+                            "shuffled has no exact flow for L = {} (the exact solver takes L <= 10)",
+                            self.l
+                        ),
+                    });
+                }
+                let j =
+                    crate::ring::solver::solve(self.rule, self.l as u32, self.n as u32, &self.p)?
+                        .flow()?;
+                return Ok(nearest_f64(&j));
+            }
+            let mut bits = 128;
+            while bits <= crate::proved::MAX_BITS {
+                if let Some((lo, hi)) =
+                    crate::ring::flow_enclosure(self.rule, self.l, self.n, &self.p, bits)?
+                {
+                    let (a, b) = (lo.to_f64(), hi.to_f64());
+                    if a == b {
+                        return Ok(a);
+                    }
+                }
+                bits *= 2;
+            }
+            Err(Error::Unsupported {
+                reason: format!("{}: the exact flow was not decided", self.label()),
+            })
+        }
+
+        /// A checkpoint of this ring with measured replica flows.
+        ///
+        /// # Errors
+        /// As [`RingPoint::exact_flow`].
+        pub fn checkpoint(&self, replicas: Vec<f64>) -> Result<Checkpoint, Error> {
+            let p = nearest_f64(&self.p);
+            Ok(Checkpoint {
+                label: self.label(),
+                target: self.exact_flow()?,
+                range: (
+                    0.0,
+                    max_hops_per_step(self.rule, self.l, self.n) as f64 / self.l as f64,
+                ),
+                method: if is_deterministic(self.rule, p) {
+                    Method::ExactEquality
+                } else {
+                    Method::StudentT
+                },
+                replicas,
+                velocity_scale: self.l as f64 / self.n as f64,
+                real_world: None,
+            })
+        }
+    }
+
+    /// How much simulation a certification runs per checkpoint.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub struct Budget {
+        /// Independent replicas (at least [`MIN_REPLICAS`]).
+        pub replicas: usize,
+        /// Counted time steps per replica.
+        pub steps: u64,
+        /// Uncounted steps before them; `None` for the rule's default
+        /// ([`crate::lattice::default_burn_in`] for the reference lattice; a simulator
+        /// that does not start from the exact stationary measure must ask for a burn-in
+        /// of many `L^1.5` steps, DESIGN.md 2.4 "Relaxation").
+        pub burn_in: Option<u64>,
+    }
+
+    impl Budget {
+        /// The default budget: 32 replicas of 20,000 counted steps. On rings of 20 to 50
+        /// cells it detects a relative bias of the flow of about 0.3% to 0.8% with 90%
+        /// power at alpha = 1e-6 (the certificate reports the figure for each checkpoint;
+        /// `tests/certify.rs` measures it).
+        pub const DEFAULT: Budget = Budget {
+            replicas: 32,
+            steps: 20_000,
+            burn_in: None,
+        };
+    }
+
+    impl Default for Budget {
+        fn default() -> Self {
+            Budget::DEFAULT
+        }
+    }
+
+    /// What a simulator is asked to run for one replica.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Replica<'a> {
+        /// The ring.
+        pub point: &'a RingPoint,
+        /// The hop probability as an `f64` (the nearest to the exact `p`).
+        pub p: f64,
+        /// Uncounted steps to run first.
+        pub burn_in: u64,
+        /// Counted steps.
+        pub steps: u64,
+        /// The replica's seed: [`crate::lattice::replica_seed`]`(master, index)`.
+        pub seed: u64,
+        /// The replica's index.
+        pub index: usize,
+    }
+
+    /// A simulator to certify: runs one independent replica and returns the hops it
+    /// counted over `replica.steps` time steps (after `replica.burn_in` uncounted ones).
+    /// Closures `FnMut(&Replica) -> u64` implement it.
+    pub trait Simulator {
+        /// Runs one replica; returns its hop count.
+        fn hops(&mut self, replica: &Replica<'_>) -> u64;
+    }
+
+    impl<F: FnMut(&Replica<'_>) -> u64> Simulator for F {
+        fn hops(&mut self, replica: &Replica<'_>) -> u64 {
+            self(replica)
+        }
+    }
+
+    /// The crate's own reference lattice as a [`Simulator`] (starting from its exact
+    /// stationary samplers).
+    #[derive(Clone, Copy, Debug, Default)]
+    pub struct ReferenceLattice;
+
+    impl Simulator for ReferenceLattice {
+        fn hops(&mut self, r: &Replica<'_>) -> u64 {
+            let mut ring = Ring::empty(r.point.l).expect("checked ring");
+            let coin = Coin::new(r.p).expect("checked p");
+            run_replica(
+                r.point.rule,
+                &mut ring,
+                r.point.n as usize,
+                &coin,
+                r.steps,
+                r.burn_in,
+                r.seed,
+            ) as u64
+        }
+    }
+
+    /// Runs `simulator` for every ring point with `budget` and certifies the replica flows
+    /// against the exact finite-ring flows at family-wise `alpha` (Holm-Bonferroni).
+    /// Replica `i` of every point gets the seed `replica_seed(master_seed, i)`.
+    ///
+    /// # Errors
+    /// Too few replicas, zero steps, a flow outside its physical range, no exact flow.
+    ///
+    /// # Examples
+    /// ```
+    /// use asep_oracle::certify::{certify, Budget, ReferenceLattice, RingPoint, DEFAULT_ALPHA};
+    /// use asep_oracle::RingRule;
+    /// use rug::Rational;
+    /// let point = RingPoint::new(RingRule::Parallel, 20, 6, Rational::from((3, 4))).unwrap();
+    /// let budget = Budget { replicas: 10, steps: 2000, burn_in: None };
+    /// let cert = certify(&mut ReferenceLattice, &[point], &budget, 7, DEFAULT_ALPHA).unwrap();
+    /// cert.assert_certified();
+    /// ```
+    pub fn certify<S: Simulator>(
+        simulator: &mut S,
+        points: &[RingPoint],
+        budget: &Budget,
+        master_seed: u64,
+        alpha: f64,
+    ) -> Result<Certificate, Error> {
+        if budget.steps == 0 {
+            return Err(Error::out_of_range("steps", 0, "[1, inf)"));
+        }
+        let mut checkpoints = Vec::with_capacity(points.len());
+        for point in points {
+            let p = nearest_f64(&point.p);
+            let burn_in = budget
+                .burn_in
+                .unwrap_or_else(|| default_burn_in(point.rule, point.l, point.n));
+            let flows = (0..budget.replicas)
+                .map(|index| {
+                    let replica = Replica {
+                        point,
+                        p,
+                        burn_in,
+                        steps: budget.steps,
+                        seed: replica_seed(master_seed, index as u64),
+                        index,
+                    };
+                    let hops = simulator.hops(&replica);
+                    nearest_f64(&Rational::from((
+                        rug::Integer::from(hops),
+                        rug::Integer::from(point.l) * budget.steps,
+                    )))
+                })
+                .collect();
+            checkpoints.push(point.checkpoint(flows)?);
+        }
+        certify_checkpoints(&checkpoints, alpha)
     }
 }
 
@@ -441,6 +775,8 @@ mod tests {
             range: (0.0, 1.0),
             method: Method::StudentT,
             replicas,
+            velocity_scale: 2.0,
+            real_world: None,
         }
     }
 

@@ -1,6 +1,7 @@
 //! Argument parsing and dispatch.
 
 mod accuracy;
+mod certify;
 mod extrema;
 mod golden;
 mod output;
@@ -31,6 +32,7 @@ enum Command {
     Golden(golden::Args),
     Plot(plot::Args),
     Accuracy(accuracy::Args),
+    Certify(certify::Args),
     Ring(ring::Args),
     Simulate(simulate::Args),
     Road(road::Args),
@@ -73,6 +75,7 @@ pub fn main() -> ExitCode {
         Command::Golden(a) => golden::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Accuracy(a) => accuracy::run(a),
+        Command::Certify(a) => certify::run(a),
         Command::Ring(a) => ring::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Road(a) => road::run(a),

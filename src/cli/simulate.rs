@@ -1,7 +1,7 @@
 //! `simulate`: independent replicas of the reference lattice, one row per replica.
 
 use super::{Failure, Format, Table};
-use asep_oracle::lattice::{replica_rng, replica_seed, Coin, Ring, MAX_CELLS};
+use asep_oracle::lattice::{default_burn_in, replica_seed, run_replica, Coin, Ring, MAX_CELLS};
 use asep_oracle::models::RingRule;
 use asep_oracle::proved::nearest_f64;
 use asep_oracle::ring;
@@ -91,24 +91,14 @@ pub fn run(args: Args) -> Result<(), Failure> {
     }
     let p = nearest_f64(&p_exact);
     let coin = Coin::new(p)?;
-    let burn_in = args.burn_in.unwrap_or(match rule {
-        RingRule::Shuffled => 10 * (l as f64).powf(1.5).ceil() as u64,
-        RingRule::Rule184 => n.min(l - n).saturating_sub(1),
-        _ => 0,
-    });
+    let burn_in = args.burn_in.unwrap_or(default_burn_in(rule, l, n));
     let mut table = Table::new(&["replica", "seed", "steps", "hops", "flow"]);
     let mut ring = Ring::empty(l)?;
     for i in 0..args.replicas {
         let seed = replica_seed(args.seed, i);
-        let mut rng = replica_rng(seed);
-        rule.sample(&mut ring, n as usize, p, &mut rng);
-        for _ in 0..burn_in {
-            rule.step(&mut ring, &coin, &mut rng);
-        }
-        let mut hops: u128 = 0;
-        for _ in 0..args.steps {
-            hops += rule.step(&mut ring, &coin, &mut rng) as u128;
-        }
+        let hops = run_replica(
+            rule, &mut ring, n as usize, &coin, args.steps, burn_in, seed,
+        );
         let flow = nearest_f64(&Rational::from((
             rug::Integer::from(hops),
             rug::Integer::from(l) * args.steps,

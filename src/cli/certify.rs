@@ -1,0 +1,88 @@
+//! `certify`: certify measured replica flows against the exact finite-ring flow.
+
+use super::{Failure, Format, Table};
+use asep_oracle::certify::{
+    certify_checkpoints, read_replica_flows, RingPoint, CERTIFICATE_COLUMNS, DEFAULT_ALPHA,
+};
+use asep_oracle::units::RealWorldUnits;
+use std::path::PathBuf;
+
+/// Certify a simulator's flows: FILE is a CSV with a `flow` column (other columns are
+/// ignored), one row per independent replica, each `flow = hops / (L T)`. The replica
+/// means are tested (Student t, two-sided, Holm-Bonferroni at --alpha) against the exact
+/// finite-ring flow; rules with zero variance (p = 1, except random-sequential and
+/// shuffled) must match it exactly. Prints the certificate (CSV or JSON) on stdout and a
+/// summary on stderr. Exit 0 certified, 1 rejected, 2 bad input.
+///
+/// Example: asep-oracle simulate --model parallel --L 20 --N 6 --p 0.75 --steps 20000
+/// --replicas 32 --seed 1 > flows.csv && asep-oracle certify --model parallel --L 20 --N 6
+/// --p 0.75 --input flows.csv
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Update rule (any rule with exact finite-ring theory; shuffled for L <= 10).
+    #[arg(long)]
+    model: String,
+    /// Cells.
+    #[arg(long = "L")]
+    l: u64,
+    /// Particles.
+    #[arg(long = "N")]
+    n: u64,
+    /// Hop probability in (0, 1], exact decimal or fraction.
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
+    p: String,
+    /// Family-wise alpha in (0, 1).
+    #[arg(long, default_value_t = DEFAULT_ALPHA, allow_hyphen_values = true)]
+    alpha: f64,
+    /// CSV file of replica flows.
+    #[arg(long)]
+    input: PathBuf,
+    /// For a calibrated lattice of a real road: its length in metres (the realised cell
+    /// size is length / L); velocities are then also reported in vehicle lengths per step
+    /// and km/h.
+    #[arg(long, allow_hyphen_values = true)]
+    road_length: Option<f64>,
+    /// Vehicle length in metres (with --road-length).
+    #[arg(long, default_value_t = 7.5, allow_hyphen_values = true)]
+    vehicle_length: f64,
+    /// Time step in seconds (with --road-length).
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    time_step: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Csv)]
+    format: Format,
+}
+
+pub fn run(args: Args) -> Result<(), Failure> {
+    let rule = super::ring_rule(&args.model)?;
+    let p = super::exact("p", &args.p)?;
+    let point = RingPoint::new(rule, args.l, args.n, p)?;
+    let file = std::fs::File::open(&args.input)
+        .map_err(|e| Failure::BadInput(format!("cannot open {}: {e}", args.input.display())))?;
+    let flows = read_replica_flows(std::io::BufReader::new(file))
+        .map_err(|e| Failure::BadInput(format!("{}: {e}", args.input.display())))?;
+    let mut checkpoint = point.checkpoint(flows)?;
+    if let Some(length) = args.road_length {
+        let units = RealWorldUnits::new(args.vehicle_length, args.time_step)?;
+        if !(length.is_finite() && length > 0.0) {
+            return Err(Failure::BadInput(format!(
+                "road length = {length} is outside (0, inf)"
+            )));
+        }
+        let ratio = length / args.l as f64 / units.vehicle_length_m;
+        checkpoint.real_world = Some((ratio, units));
+    }
+    let cert = certify_checkpoints(&[checkpoint], args.alpha)
+        .map_err(|e| Failure::BadInput(format!("{}: {e}", args.input.display())))?;
+    let mut table = Table::new(&CERTIFICATE_COLUMNS);
+    for r in &cert.results {
+        table.push(r.cells());
+    }
+    table.print(args.format)?;
+    eprint!("{}", cert.summary());
+    if cert.certified() {
+        Ok(())
+    } else {
+        Err(Failure::Rejected("not certified".into()))
+    }
+}
