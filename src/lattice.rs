@@ -312,43 +312,6 @@ pub fn sample_log_concave<R: Rng + ?Sized>(n: u64, ratio: impl Fn(u64) -> f64, r
     chosen
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn coin_probability_is_exactly_p() {
-        assert_eq!(Coin::new(0.9).unwrap().p(), 0.9);
-        assert_eq!(Coin::new(1.0).unwrap().p(), 1.0);
-        assert!(Coin::new(0.0).is_err());
-        assert!(Coin::new(1.5).is_err());
-        assert!(Coin::new(f64::NAN).is_err());
-    }
-
-    #[test]
-    fn seeds_are_pinned() {
-        // Value stability: these numbers are the documented derivation evaluated once
-        // (cargo test prints them on failure); changing the rule changes every run.
-        assert_eq!(splitmix64(0), 0xE220_A839_7B1D_CDAF);
-        let a = replica_seed(42, 0);
-        let b = replica_seed(42, 1);
-        assert_ne!(a, b);
-        let mut r1 = replica_rng(a);
-        let mut r2 = replica_rng(a);
-        assert_eq!(r1.next_u64(), r2.next_u64());
-    }
-
-    #[test]
-    fn uniform_below_stays_in_range() {
-        let mut rng = replica_rng(7);
-        for n in [1u64, 2, 3, 7, 1000, u64::MAX] {
-            for _ in 0..100 {
-                assert!(uniform_below(&mut rng, n) < n);
-            }
-        }
-    }
-}
-
 /// The default burn-in of a replica (steps run and not counted before the measurement):
 /// 0 after an exact stationary sample; `min(N, L-N) - 1` for rule-184 (its longest
 /// transient, DESIGN.md 2.4); `10 ceil(L^1.5)` for shuffled, which has no exact sampler
@@ -384,4 +347,41 @@ pub fn run_replica(
         hops += rule.step(ring, coin, &mut rng) as u128;
     }
     hops
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn coin_probability_is_exactly_p() {
+        assert_eq!(Coin::new(0.9).unwrap().p(), 0.9);
+        assert_eq!(Coin::new(1.0).unwrap().p(), 1.0);
+        assert!(Coin::new(0.0).is_err());
+        assert!(Coin::new(1.5).is_err());
+        assert!(Coin::new(f64::NAN).is_err());
+    }
+
+    #[test]
+    fn seeds_are_pinned() {
+        // Value stability: these numbers are the documented derivation evaluated once
+        // (cargo test prints them on failure); changing the rule changes every run.
+        assert_eq!(splitmix64(0), 0xE220_A839_7B1D_CDAF);
+        let a = replica_seed(42, 0);
+        let b = replica_seed(42, 1);
+        assert_ne!(a, b);
+        let mut r1 = replica_rng(a);
+        let mut r2 = replica_rng(a);
+        assert_eq!(r1.next_u64(), r2.next_u64());
+    }
+
+    #[test]
+    fn uniform_below_stays_in_range() {
+        let mut rng = replica_rng(7);
+        for n in [1u64, 2, 3, 7, 1000, u64::MAX] {
+            for _ in 0..100 {
+                assert!(uniform_below(&mut rng, n) < n);
+            }
+        }
+    }
 }
