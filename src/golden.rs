@@ -216,6 +216,64 @@ pub fn extrema_table() -> Result<String, Error> {
     Ok(out)
 }
 
+/// The columns of the finite-ring table.
+pub const RING_COLUMNS: [&str; 7] = ["model", "L", "N", "p", "flow_exact", "flow", "flow_f64"];
+
+/// The `(L, N)` pairs of the finite-ring table: `L` in {4, 10, 64, 1000} (even `L`
+/// only for sublattice-parallel, which all are), `N` in {1, L/4, L/2, 3L/4, L-1}; for
+/// shuffled (exact solver) `L` in {4, 8}.
+pub fn ring_sizes(rule: crate::models::RingRule) -> Vec<(u64, u64)> {
+    let ls: &[u64] = if rule == crate::models::RingRule::Shuffled {
+        &[4, 8]
+    } else {
+        &[4, 10, 64, 1000]
+    };
+    let mut v = Vec::new();
+    for &l in ls {
+        let mut ns = vec![1, l / 4, l / 2, 3 * l / 4, l - 1];
+        ns.dedup();
+        v.extend(ns.into_iter().map(|n| (l, n)));
+    }
+    v
+}
+
+/// The finite-ring table: the exact flow `J(L, N, p)` as a fraction, 40 digits and the
+/// correctly rounded `f64`, for every rule with finite-ring theory, `p` in {0.1, 0.5,
+/// 0.9, 1} (rule-184: 1), over [`ring_sizes`].
+///
+/// # Errors
+/// Only if a flow cannot be computed.
+pub fn ring_table() -> Result<String, Error> {
+    use crate::models::RingRule;
+    let mut out = csv_line(&RING_COLUMNS.map(String::from));
+    for &rule in RingRule::ALL {
+        for p_text in ["0.1", "0.5", "0.9", "1"] {
+            if rule == RingRule::Rule184 && p_text != "1" {
+                continue;
+            }
+            let p = parse_exact("p", p_text)?;
+            for (l, n) in ring_sizes(rule) {
+                let j = if rule == RingRule::Shuffled {
+                    crate::ring::solver::solve(rule, l as u32, n as u32, &p)?.flow()?
+                } else {
+                    crate::ring::flow_exact(rule, l, n, &p)?.expect("closed form")
+                };
+                let v = crate::proved::from_exact_rational(j.clone(), DIGITS);
+                out.push_str(&csv_line(&[
+                    rule.cli_name().to_string(),
+                    l.to_string(),
+                    n.to_string(),
+                    exact_rational(&p),
+                    format!("{}/{}", j.numer(), j.denom()),
+                    v.decimal,
+                    hex_float(v.nearest_f64),
+                ]));
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// Every golden file except the manifest, in a fixed order.
 ///
 /// # Errors
@@ -236,6 +294,10 @@ pub fn tables() -> Result<Vec<GoldenFile>, Error> {
     files.push(GoldenFile {
         path: "extrema.csv".into(),
         contents: extrema_table()?,
+    });
+    files.push(GoldenFile {
+        path: "ring.csv".into(),
+        contents: ring_table()?,
     });
     Ok(files)
 }
@@ -270,6 +332,7 @@ pub fn manifest(files: &[GoldenFile]) -> String {
             "sublattice-parallel": "J = (2 - p - sqrt((2-p)^2 - 4 p^2 r (1-r))) / p",
         },
         "sources": "DESIGN.md section 2.3 and 2.5; Rajewsky, Santen, Schadschneider, Schreckenberg, J. Stat. Phys. 92 (1998) 151; Schadschneider and Schreckenberg, J. Phys. A 26 (1993) L679",
+        "ring": "ring.csv: exact finite-ring flows J(L, N, p) (DESIGN.md section 2.4), hops per cell per time step in the stationary state of a ring of L cells and N particles; flow_exact is the exact fraction n/d in lowest terms, flow its 40-digit decimal, flow_f64 the correctly rounded double; shuffled from the exact small-ring solver",
         "files": list,
     });
     let mut s = serde_json::to_string_pretty(&m).expect("json");

@@ -71,7 +71,9 @@ pub fn check_digits(digits: usize) -> Result<(), Error> {
     Ok(())
 }
 
-fn from_exact_rational(q: Rational, digits: usize) -> Proved {
+/// The [`Proved`] form of an exact rational: exact decimal when it terminates within
+/// `digits`, else rounded to `digits` significant digits (ties to even); nearest `f64`.
+pub fn from_exact_rational(q: Rational, digits: usize) -> Proved {
     let nearest = nearest_f64(&q);
     let decimal = if q == 0 {
         "0".to_string()

@@ -3,6 +3,10 @@
 
 Usage: python3 check_golden.py [GOLDEN_DIR]
 
+The finite-ring table ring.csv is checked against the closed forms of DESIGN.md section
+2.4 in exact rational arithmetic (every rule but shuffled, whose values come from the
+exact solver and are checked for decimal/fraction/f64 consistency only).
+
 For every flow table listed in manifest.json, every row is recomputed from the exact
 inputs (fractions.Fraction for rho and p) with Python's decimal module at 800 digits, using
 the textbook formulas (not the stable forms asep-oracle ships), and compared with the
@@ -11,6 +15,7 @@ for values printed with fewer digits). Every <column>_f64 hex float must be the 
 nearest to the decimal (float(Decimal(...)) is correctly rounded). Exit 0 when all hold.
 """
 import csv
+import math
 import json
 import os
 import sys
@@ -60,6 +65,61 @@ def velocity(model: str, r: Decimal, p: Decimal) -> Decimal:
     return flow(model, r, p) / r
 
 
+def comb(n: int, k: int) -> int:
+    """C(n, k), zero outside 0 <= k <= n (DESIGN.md 2.4: not the generalised binomial)."""
+    return math.comb(n, k) if 0 <= k <= n and n >= 0 else 0
+
+
+def ring_flow(model: str, L: int, N: int, p: Fraction):
+    """Exact finite-ring flows of DESIGN.md section 2.4, from their closed forms."""
+    if N == 0 or N == L:
+        return Fraction(0)
+    M = L - N
+    if model == "random-sequential":
+        return p * N * M / (L * (L - 1))
+    if model == "rule-184":
+        return Fraction(min(N, M), L)
+    if model == "parallel":
+        kmax = min(N, M)
+        a = {k: comb(N, k) * comb(M - 1, k - 1) * (1 - p) ** (kmax - k) for k in range(1, kmax + 1)}
+        return p / L * sum(k * w for k, w in a.items()) / sum(a.values())
+    if model == "backward-ordered":
+        return sum(p ** k * comb(L - k - 1, N - k) for k in range(1, N + 1)) / Fraction(comb(L, N))
+    if model == "forward-ordered":
+        return ring_flow("backward-ordered", L, M, p)
+    if model == "backward-sweep":
+        return p * N * M / ((L - 1) * (L - p * N))
+    if model == "forward-sweep":
+        return p * N * M / ((L - 1) * (L - p * M))
+    if model == "sublattice-parallel":
+        m = L // 2
+        # weights y^k, y = 1/(1-p), rescaled by (1-p)^kmax so that p = 1 stays finite
+        kmax = min(m, N)
+        w = lambda k: (1 - p) ** (kmax - k)
+        num = sum(comb(m - 1, k - 1) * comb(m - 1, N - k) * w(k) for k in range(0, kmax + 1))
+        den = sum(comb(m, k) * comb(m, N - k) * w(k) for k in range(0, kmax + 1))
+        return p * num / den
+    return None  # shuffled: no closed form (the table's values come from the exact solver)
+
+
+def check_ring_table(path: str) -> tuple:
+    cells = bad = 0
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            cells += 1
+            model, L, N, p = row["model"], int(row["L"]), int(row["N"]), Fraction(row["p"])
+            exact = Fraction(row["flow_exact"])
+            truth = ring_flow(model, L, N, p)
+            ok = truth is None or exact == truth
+            ok = ok and agrees(row["flow"], dec(exact))
+            ok = ok and float.fromhex(row["flow_f64"]) == float(exact)  # Fraction -> float is correctly rounded
+            if not ok:
+                bad += 1
+                print(f"{path}: {model} L={L} N={N} p={row['p']}: golden {row['flow_exact']}, "
+                      f"independent {truth}")
+    return cells, bad
+
+
 def agrees(printed: str, truth: Decimal) -> bool:
     if printed == "inf":
         return truth == Decimal("Infinity")
@@ -103,6 +163,10 @@ def main() -> int:
                         bad += 1
                         print(f"{entry['path']}: rho={row['rho']} {column}: golden {printed} "
                               f"({row[column + '_f64']}), independent {t:.45e}")
+    ring = os.path.join(root, "ring.csv")
+    if os.path.exists(ring):
+        c, b = check_ring_table(ring)
+        cells, bad = cells + c, bad + b
     print(f"checked {cells} cells: {cells - bad} passed, {bad} failed")
     return 0 if bad == 0 and cells > 0 else 1
 
