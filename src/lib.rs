@@ -62,3 +62,8 @@ pub use flow::{
 };
 pub use models::{Model, RingRule};
 pub use scalar::Real;
+
+/// The README's Rust examples, run as doctests.
+#[cfg(all(doctest, feature = "mpfr"))]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
