@@ -9,13 +9,11 @@
 
 use crate::calibration::Calibration;
 use crate::error::Error;
-use crate::extrema::closed_form;
 use crate::flow::Quantity;
 use crate::format::{exact_rational, hex_float};
 use crate::models::Model;
 use crate::parse::parse_exact;
-use crate::proved::{prove, prove_many, Formula, Proved, QuantityAt};
-use crate::scalar::Real;
+use crate::proved::{prove, prove_many, ExtremumAt, ExtremumValue, Proved, QuantityAt};
 use rug::Rational;
 use std::path::Path;
 
@@ -148,25 +146,6 @@ pub fn flow_table(model: Model, p_text: &str) -> Result<String, Error> {
     Ok(out)
 }
 
-/// The closed-form rho* or maximum flow, as a formula of p (for proved digits).
-struct ExtremumFormula {
-    model: Model,
-    calibration: Calibration,
-    p: Rational,
-    flow: bool,
-}
-
-impl Formula for ExtremumFormula {
-    fn eval<T: Real>(&self, lift: &dyn Fn(&Rational) -> T) -> T {
-        let e = closed_form(self.model, &self.calibration, &lift(&self.p));
-        if self.flow {
-            e.flow_max
-        } else {
-            e.rho_star
-        }
-    }
-}
-
 /// The columns of the extrema table.
 pub const EXTREMA_COLUMNS: [&str; 8] = [
     "model",
@@ -192,11 +171,11 @@ pub fn extrema_table() -> Result<String, Error> {
             }
             let p = parse_exact("p", p_text)?;
             for calibration in Calibration::ALL {
-                let f = |flow| ExtremumFormula {
+                let f = |value| ExtremumAt {
                     model,
                     calibration,
                     p: p.clone(),
-                    flow,
+                    value,
                 };
                 let attained = model
                     .maximum(&crate::scalar::Exact::new(p.clone()))
@@ -206,8 +185,8 @@ pub fn extrema_table() -> Result<String, Error> {
                     exact_rational(&p),
                     calibration.cli_name().to_string(),
                 ];
-                push_proved(&mut row, &prove(&f(false), DIGITS)?);
-                push_proved(&mut row, &prove(&f(true), DIGITS)?);
+                push_proved(&mut row, &prove(&f(ExtremumValue::RhoStar), DIGITS)?);
+                push_proved(&mut row, &prove(&f(ExtremumValue::FlowMax), DIGITS)?);
                 row.push(attained.to_string());
                 out.push_str(&csv_line(&row));
             }

@@ -208,6 +208,39 @@ impl Formula for QuantityAt {
     }
 }
 
+/// Which value of the closed-form maximum ([`crate::extrema::closed_form`]) to prove.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExtremumValue {
+    /// The maximising density `rho*`.
+    RhoStar,
+    /// The maximum flow (the supremum when not attained).
+    FlowMax,
+}
+
+/// The closed-form maximum of the calibrated flow of a model at exact `p`, as a formula
+/// for proved digits.
+#[derive(Clone, Debug)]
+pub struct ExtremumAt {
+    /// The update rule.
+    pub model: Model,
+    /// The calibration.
+    pub calibration: Calibration,
+    /// `p`, exactly.
+    pub p: Rational,
+    /// `rho*` or the maximum flow.
+    pub value: ExtremumValue,
+}
+
+impl Formula for ExtremumAt {
+    fn eval<T: Real>(&self, lift: &dyn Fn(&Rational) -> T) -> T {
+        let e = crate::extrema::closed_form(self.model, &self.calibration, &lift(&self.p));
+        match self.value {
+            ExtremumValue::RhoStar => e.rho_star,
+            ExtremumValue::FlowMax => e.flow_max,
+        }
+    }
+}
+
 /// Checks exact inputs of the flow formulas: `rho` in [0, 1], `p` in (0, 1], `p = 1`
 /// for rule-184.
 ///

@@ -3,10 +3,10 @@
 use super::{Failure, Format, Table};
 use asep_oracle::extrema::{closed_form, numeric};
 use asep_oracle::format::exact_rational;
-use asep_oracle::proved::{check_digits, check_exact_p, prove, Formula};
-use asep_oracle::scalar::{Mpfr, Real};
-use asep_oracle::{Calibration, Model};
-use rug::{Float, Rational};
+use asep_oracle::proved::{check_digits, check_exact_p, prove, ExtremumAt, ExtremumValue};
+use asep_oracle::scalar::Mpfr;
+
+use rug::Float;
 
 /// The maximum of the calibrated flow Q(rho) = J(rho f(rho)).
 ///
@@ -49,25 +49,6 @@ pub const COLUMNS: [&str; 10] = [
     "attained",
 ];
 
-/// The closed-form rho* or maximum flow as a formula of p, for proved digits.
-struct ClosedForm {
-    model: Model,
-    calibration: Calibration,
-    p: Rational,
-    flow: bool,
-}
-
-impl Formula for ClosedForm {
-    fn eval<T: Real>(&self, lift: &dyn Fn(&Rational) -> T) -> T {
-        let e = closed_form(self.model, &self.calibration, &lift(&self.p));
-        if self.flow {
-            e.flow_max
-        } else {
-            e.rho_star
-        }
-    }
-}
-
 /// The working precision for `digits` digits.
 pub fn working_bits(digits: usize) -> u32 {
     ((digits as f64 * std::f64::consts::LOG2_10).ceil() as u32 + 64).max(256)
@@ -88,14 +69,14 @@ pub fn run(args: Args) -> Result<(), Failure> {
     check_exact_p(model, &p)?;
     check_digits(args.digits)?;
     let bits = working_bits(args.digits);
-    let closed = |flow| ClosedForm {
+    let closed = |value| ExtremumAt {
         model,
         calibration,
         p: p.clone(),
-        flow,
+        value,
     };
-    let rho_star = prove(&closed(false), args.digits)?;
-    let flow_max = prove(&closed(true), args.digits)?;
+    let rho_star = prove(&closed(ExtremumValue::RhoStar), args.digits)?;
+    let flow_max = prove(&closed(ExtremumValue::FlowMax), args.digits)?;
     let p_m = Mpfr::from_rational(bits, &p);
     let exact = closed_form(model, &calibration, &p_m);
     let found = numeric(model, &calibration, &p_m, bits);
