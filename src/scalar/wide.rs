@@ -34,10 +34,33 @@ fn quick_two_sum(a: f64, b: f64) -> (f64, f64) {
     (s, b - (s - a))
 }
 
+/// `a b = p + e` exactly. With hardware FMA, `e = fma(a, b, -p)`; without it (the
+/// x86-64 baseline, where `f64::mul_add` is a slow library call) Dekker's product with
+/// Veltkamp splitting, exact for the operands here (`|a|, |b| < 2^995`: the mantissas of
+/// `Wide` are below 2 in magnitude).
 #[inline]
 fn two_prod(a: f64, b: f64) -> (f64, f64) {
     let p = a * b;
-    (p, a.mul_add(b, -p))
+    #[cfg(target_feature = "fma")]
+    {
+        (p, a.mul_add(b, -p))
+    }
+    #[cfg(not(target_feature = "fma"))]
+    {
+        let (ah, al) = split(a);
+        let (bh, bl) = split(b);
+        (p, ((ah * bh - p) + ah * bl + al * bh) + al * bl)
+    }
+}
+
+/// Veltkamp's split: `a = hi + lo` with each half of at most 26 significant bits.
+#[cfg(not(target_feature = "fma"))]
+#[inline]
+fn split(a: f64) -> (f64, f64) {
+    const SPLITTER: f64 = 134_217_729.0; // 2^27 + 1
+    let t = SPLITTER * a;
+    let hi = t - (t - a);
+    (hi, a - hi)
 }
 
 /// `2^k` for `-1022 <= k <= 1023`, exactly.
