@@ -8,66 +8,37 @@
 //! because every pooled cell has an expected count of at least `MIN_EXPECTED`).
 #![cfg(feature = "mpfr")]
 
+use asep_oracle::certify::{chi_square_test, max_hops_per_step, MIN_EXPECTED};
 use asep_oracle::lattice::{replica_rng, Coin, Ring};
 use asep_oracle::models::random_sequential::elementary_update;
 use asep_oracle::models::RingRule;
 use asep_oracle::ring::configurations;
 use proptest::prelude::*;
 use rug::Rational;
-use statrs::distribution::{ChiSquared, ContinuousCDF};
 use std::collections::BTreeMap;
 
 /// The false-alarm rate of each chi-square test.
 const ALPHA: f64 = 1e-6;
-/// Pool outcome cells whose expected count is below this.
-const MIN_EXPECTED: f64 = 5.0;
 /// One-step transitions drawn per start configuration.
 const STEP_SAMPLES: usize = 40_000;
 /// Configurations drawn per sampler test.
 const SAMPLER_SAMPLES: usize = 60_000;
 
 /// The chi-square p-value of `observed` counts against `expected` probabilities
-/// (both keyed alike); an observed key with zero expected probability fails at once.
+/// (the library's test, cells pooled below `MIN_EXPECTED`); an observed outcome with zero
+/// exact probability fails at once.
 fn chi_square_p_value<K: Ord + Clone + std::fmt::Debug>(
     observed: &BTreeMap<K, u64>,
     expected: &BTreeMap<K, f64>,
     total: u64,
 ) -> f64 {
-    for k in observed.keys() {
-        assert!(
-            expected.contains_key(k),
-            "outcome {k:?} is impossible under the exact law"
-        );
-    }
-    let (mut stat, mut cells) = (0.0, 0usize);
-    let (mut pool_o, mut pool_e) = (0.0, 0.0);
-    for (k, &prob) in expected {
-        let e = prob * total as f64;
-        let o = *observed.get(k).unwrap_or(&0) as f64;
-        if e < MIN_EXPECTED {
-            pool_o += o;
-            pool_e += e;
-        } else {
-            stat += (o - e) * (o - e) / e;
-            cells += 1;
-        }
-    }
-    if pool_e > 0.0 {
-        if pool_e >= MIN_EXPECTED {
-            stat += (pool_o - pool_e) * (pool_o - pool_e) / pool_e;
-            cells += 1;
-        } else {
-            // Too little mass to test by chi-square: it must be rare.
-            assert!(
-                pool_o <= 5.0 * MIN_EXPECTED,
-                "pooled rare outcomes seen {pool_o} times"
-            );
-        }
-    }
-    if cells < 2 {
-        return 1.0; // a single outcome: checked by the key test above
-    }
-    ChiSquared::new((cells - 1) as f64).unwrap().sf(stat)
+    let c = chi_square_test(observed, expected, total, MIN_EXPECTED);
+    assert!(
+        c.impossible.is_none(),
+        "outcome {:?} is impossible under the exact law",
+        c.impossible
+    );
+    c.p_value
 }
 
 fn rat(p: f64) -> Rational {
@@ -195,16 +166,6 @@ fn samplers_are_exact_at_larger_sizes_in_the_mean() {
     );
 }
 
-fn hop_bound(rule: RingRule, l: usize, n: usize) -> usize {
-    match rule {
-        RingRule::Parallel | RingRule::Rule184 => n.min(l - n),
-        RingRule::SublatticeParallel => 2 * n.min(l - n),
-        RingRule::BackwardOrdered | RingRule::Shuffled => n,
-        RingRule::ForwardOrdered => l - n,
-        _ => l, // random-sequential, sweeps: at most one hop per cell update
-    }
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(200))]
     #[test]
@@ -235,7 +196,7 @@ proptest! {
             // the hops, mod L.
             let after: usize = ring.cells.iter().enumerate().map(|(i, &c)| i * c as usize).sum();
             prop_assert_eq!((before + hops) % l, after % l);
-            prop_assert!(hops <= hop_bound(rule, l, n), "{} hops > bound", hops);
+            prop_assert!(hops as u64 <= max_hops_per_step(rule, l as u64, n as u64), "{} hops > bound", hops);
         }
     }
 }

@@ -15,6 +15,12 @@
 //! Each result reports the smallest relative bias the run could have detected with 90%
 //! power at its Bonferroni level: `(t_{1 - a/2} + t_{0.9}) SE / |J|` with `a = alpha / m`
 //! and `n - 1` degrees of freedom (the usual power approximation for the one-sample t test).
+//!
+//! Beyond the mean, [`transition_test`] checks one time step of a simulator that can start
+//! from a given configuration against the exact step law (chi-square).
+
+mod transition;
+pub use transition::*;
 
 use crate::error::Error;
 use statrs::distribution::{ContinuousCDF, StudentsT};
@@ -273,6 +279,27 @@ fn mean_and_se(x: &[f64]) -> (f64, f64) {
     (mean, (var / n).sqrt())
 }
 
+/// Holm's step-down procedure (Holm, Scand. J. Statist. 6 (1979) 65) at family-wise
+/// `alpha` over `m = p_values.len()` hypotheses: sort the p-values increasingly,
+/// `p_(1) <= ... <= p_(m)`; reject `H_(1), ..., H_(k)` for the largest `k` such that
+/// `p_(j) <= alpha / (m - j + 1)` for every `j <= k`. Returns, in input order, each
+/// hypothesis's threshold `alpha / (m - rank)` (rank from 0 in the sorted order) and
+/// whether it is rejected. It controls the family-wise error rate at `alpha` under any
+/// dependence, and rejects everything Bonferroni (`alpha / m`) rejects.
+pub fn holm(p_values: &[f64], alpha: f64) -> Vec<(f64, bool)> {
+    let m = p_values.len();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&a, &b| p_values[a].total_cmp(&p_values[b]));
+    let mut out = vec![(alpha, false); m];
+    let mut still_rejecting = true;
+    for (rank, &i) in order.iter().enumerate() {
+        let threshold = alpha / (m - rank) as f64;
+        still_rejecting = still_rejecting && p_values[i] <= threshold;
+        out[i] = (threshold, still_rejecting);
+    }
+    out
+}
+
 /// Certifies `checkpoints` at family-wise `alpha`.
 ///
 /// # Errors
@@ -322,16 +349,13 @@ pub fn certify_checkpoints(checkpoints: &[Checkpoint], alpha: f64) -> Result<Cer
         .map(|c| evaluate(c, bonferroni))
         .collect();
     // Holm step-down over the t-test checkpoints.
-    let mut order: Vec<usize> = (0..results.len())
+    let family: Vec<usize> = (0..results.len())
         .filter(|&i| results[i].method == Method::StudentT)
         .collect();
-    order.sort_by(|&a, &b| results[a].p_value.total_cmp(&results[b].p_value));
-    let mut still_rejecting = true;
-    for (rank, &i) in order.iter().enumerate() {
-        let threshold = alpha / (m - rank) as f64;
+    let p_values: Vec<f64> = family.iter().map(|&i| results[i].p_value).collect();
+    for (&i, (threshold, rejected)) in family.iter().zip(holm(&p_values, alpha)) {
         results[i].threshold = threshold;
-        still_rejecting = still_rejecting && results[i].p_value <= threshold;
-        results[i].verdict = if still_rejecting {
+        results[i].verdict = if rejected {
             Verdict::Rejected
         } else {
             Verdict::Certified
@@ -661,6 +685,45 @@ mod ring_certification {
         }
     }
 
+    /// The replica flows [`certify`] measures at one ring point: replica `i` runs with
+    /// seed `replica_seed(master_seed, i)`, the budget's steps and burn-in (the rule's
+    /// [`default_burn_in`] when `None`), and its flow is `hops / (L T)` rounded once to
+    /// the nearest `f64`. Only the `replicas` flows are kept (memory O(replicas), the
+    /// simulator holds its own ring): no trajectory is stored. Use it to run points on
+    /// several threads and certify them together with [`certify_checkpoints`].
+    ///
+    /// # Errors
+    /// [`Error::OutOfRange`] for zero steps.
+    pub fn replica_flows<S: Simulator + ?Sized>(
+        simulator: &mut S,
+        point: &RingPoint,
+        budget: &Budget,
+        master_seed: u64,
+    ) -> Result<Vec<f64>, Error> {
+        if budget.steps == 0 {
+            return Err(Error::out_of_range("steps", 0, "[1, inf)"));
+        }
+        let p = nearest_f64(&point.p);
+        let burn_in = budget
+            .burn_in
+            .unwrap_or_else(|| default_burn_in(point.rule, point.l, point.n));
+        let cells = rug::Integer::from(point.l) * budget.steps;
+        Ok((0..budget.replicas)
+            .map(|index| {
+                let replica = Replica {
+                    point,
+                    p,
+                    burn_in,
+                    steps: budget.steps,
+                    seed: replica_seed(master_seed, index as u64),
+                    index,
+                };
+                let hops = simulator.hops(&replica);
+                nearest_f64(&Rational::from((rug::Integer::from(hops), cells.clone())))
+            })
+            .collect())
+    }
+
     /// Runs `simulator` for every ring point with `budget` and certifies the replica flows
     /// against the exact finite-ring flows at family-wise `alpha` (Holm-Bonferroni).
     /// Replica `i` of every point gets the seed `replica_seed(master_seed, i)`.
@@ -685,33 +748,14 @@ mod ring_certification {
         master_seed: u64,
         alpha: f64,
     ) -> Result<Certificate, Error> {
-        if budget.steps == 0 {
-            return Err(Error::out_of_range("steps", 0, "[1, inf)"));
-        }
         let mut checkpoints = Vec::with_capacity(points.len());
         for point in points {
-            let p = nearest_f64(&point.p);
-            let burn_in = budget
-                .burn_in
-                .unwrap_or_else(|| default_burn_in(point.rule, point.l, point.n));
-            let flows = (0..budget.replicas)
-                .map(|index| {
-                    let replica = Replica {
-                        point,
-                        p,
-                        burn_in,
-                        steps: budget.steps,
-                        seed: replica_seed(master_seed, index as u64),
-                        index,
-                    };
-                    let hops = simulator.hops(&replica);
-                    nearest_f64(&Rational::from((
-                        rug::Integer::from(hops),
-                        rug::Integer::from(point.l) * budget.steps,
-                    )))
-                })
-                .collect();
-            checkpoints.push(point.checkpoint(flows)?);
+            checkpoints.push(point.checkpoint(replica_flows(
+                simulator,
+                point,
+                budget,
+                master_seed,
+            )?)?);
         }
         certify_checkpoints(&checkpoints, alpha)
     }

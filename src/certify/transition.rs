@@ -1,0 +1,517 @@
+//! Beyond the mean (DESIGN.md section 4): a one-step transition test against the exact
+//! kernel on a small ring.
+//!
+//! A flow test compares one number, the mean hops per step. A simulator can get that
+//! number right and still be wrong: any error that leaves the stationary hop process
+//! unchanged in law passes every flow test. (Example, in `tests/certify.rs`: a parallel
+//! update that writes its new configuration shifted by one cell. The hop count of each
+//! step is right, and because the exact kernel commutes with rotations, the rotated chain
+//! has the same translation-invariant stationary measure and exactly the same flow; but
+//! every particle ends one cell further than it should.) A simulator that can start
+//! from a given configuration can be checked much more closely: run one time step from
+//! a fixed start many times and compare the frequencies of the outcomes
+//! `(next configuration, hops)` with the exact law of one step.
+//!
+//! # Method
+//! - The exact law of one time step from `start` is [`step_kernel`]: the rule's exact
+//!   kernel ([`crate::models::RingRule::kernel`]) applied
+//!   [`crate::models::RingRule::kernel_per_step`] times, exactly (rational arithmetic),
+//!   summing the hops. For random-sequential the kernel is one elementary update and a
+//!   time step is `L` of them: the test composes all `L` exactly and tests the whole
+//!   time step, as the simulator under test runs it (testing a single elementary update
+//!   would need a hook into the simulator's inner loop, and would miss a wrong number of
+//!   updates per step).
+//! - For each start, the simulator runs `samples` independent steps, each from a fresh
+//!   copy of the start and its own seed; the counts are compared with the exact law by
+//!   Pearson's chi-square test ([`chi_square_test`]), after pooling the outcomes whose
+//!   expected count is below [`MIN_EXPECTED`]. An outcome the exact law gives
+//!   probability zero fails at once (p-value 0).
+//! - Across the starts, Holm's step-down ([`super::holm`]) at family-wise `alpha`.
+//!
+//! The chi-square approximation needs every tested cell to have an expected count of at
+//! least [`MIN_EXPECTED`] (Cochran's rule); the pooling guarantees it.
+
+use statrs::distribution::{ChiSquared, ContinuousCDF};
+use std::collections::BTreeMap;
+
+/// The smallest expected count of a chi-square cell: outcomes expected fewer times are
+/// pooled (Cochran's rule of thumb, 5).
+pub const MIN_EXPECTED: f64 = 5.0;
+
+/// A cell of a chi-square test: one outcome, or the pool of rare outcomes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Cell<K> {
+    /// A single outcome.
+    One(K),
+    /// The pooled outcomes (how many), each expected fewer than `min_expected` times.
+    Pooled(usize),
+}
+
+/// The cell of a chi-square test that contributes most to the statistic.
+#[derive(Clone, Debug, PartialEq)]
+pub struct WorstCell<K> {
+    /// Which cell.
+    pub cell: Cell<K>,
+    /// Observed count.
+    pub observed: f64,
+    /// Expected count.
+    pub expected: f64,
+    /// `(observed - expected)^2 / expected`.
+    pub contribution: f64,
+}
+
+/// The outcome of [`chi_square_test`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChiSquare<K> {
+    /// Pearson's statistic `sum (O - E)^2 / E` over the tested cells (infinite when an
+    /// impossible outcome was observed).
+    pub statistic: f64,
+    /// Degrees of freedom: tested cells minus one.
+    pub degrees_of_freedom: usize,
+    /// `P(chi2_df >= statistic)` from the survival function (never `1 - cdf`); 0 when an
+    /// impossible outcome was observed.
+    pub p_value: f64,
+    /// The cell with the largest contribution (`None` with fewer than two cells).
+    pub worst: Option<WorstCell<K>>,
+    /// An observed outcome whose exact probability is zero, with its count.
+    pub impossible: Option<(K, u64)>,
+}
+
+/// Pearson's chi-square goodness-of-fit test of `observed` counts (out of `total`)
+/// against exact probabilities `expected` (keyed alike; probabilities sum to 1).
+///
+/// Outcomes with expected count `total q < min_expected` are pooled into one cell; if
+/// the pool's own expected count is still below `min_expected`, it is merged into the
+/// smallest of the other cells. The statistic `X^2 = sum (O - E)^2 / E` is referred to
+/// chi-square with `cells - 1` degrees of freedom (Pearson 1900; e.g. Agresti,
+/// *Categorical Data Analysis*, 3rd ed., section 1.5); the p-value is `sf(X^2)`. An
+/// observed outcome absent from `expected` (probability zero) gives p-value 0. With fewer
+/// than two cells there is nothing to test by chi-square and the p-value is 1 (the
+/// caller decides whether that is acceptable: [`super::transition_test`] refuses it).
+pub fn chi_square_test<K: Ord + Clone>(
+    observed: &BTreeMap<K, u64>,
+    expected: &BTreeMap<K, f64>,
+    total: u64,
+    min_expected: f64,
+) -> ChiSquare<K> {
+    if let Some((k, &count)) = observed
+        .iter()
+        .find(|(k, &c)| c > 0 && expected.get(*k).map_or(true, |&q| q <= 0.0))
+    {
+        return ChiSquare {
+            statistic: f64::INFINITY,
+            degrees_of_freedom: 0,
+            p_value: 0.0,
+            worst: None,
+            impossible: Some((k.clone(), count)),
+        };
+    }
+    let n = total as f64;
+    // (cell, observed, expected)
+    let mut cells: Vec<(Cell<K>, f64, f64)> = Vec::new();
+    let (mut pool_o, mut pool_e, mut pooled) = (0.0, 0.0, 0usize);
+    for (k, &q) in expected {
+        let e = q * n;
+        let o = *observed.get(k).unwrap_or(&0) as f64;
+        if e < min_expected {
+            pool_o += o;
+            pool_e += e;
+            pooled += 1;
+        } else {
+            cells.push((Cell::One(k.clone()), o, e));
+        }
+    }
+    if pooled > 0 {
+        if pool_e >= min_expected || cells.is_empty() {
+            cells.push((Cell::Pooled(pooled), pool_o, pool_e));
+        } else {
+            let smallest = (0..cells.len())
+                .min_by(|&a, &b| cells[a].2.total_cmp(&cells[b].2))
+                .expect("non-empty");
+            let (cell, o, e) = cells.swap_remove(smallest);
+            let count = match cell {
+                Cell::One(_) => 1,
+                Cell::Pooled(c) => c,
+            };
+            cells.push((Cell::Pooled(pooled + count), o + pool_o, e + pool_e));
+        }
+    }
+    if cells.len() < 2 {
+        return ChiSquare {
+            statistic: 0.0,
+            degrees_of_freedom: 0,
+            p_value: 1.0,
+            worst: None,
+            impossible: None,
+        };
+    }
+    let mut statistic = 0.0;
+    let mut worst: Option<WorstCell<K>> = None;
+    for (cell, o, e) in cells.iter() {
+        let contribution = (o - e) * (o - e) / e;
+        statistic += contribution;
+        if worst.as_ref().map_or(true, |w| contribution > w.contribution) {
+            worst = Some(WorstCell {
+                cell: cell.clone(),
+                observed: *o,
+                expected: *e,
+                contribution,
+            });
+        }
+    }
+    let degrees_of_freedom = cells.len() - 1;
+    let p_value = ChiSquared::new(degrees_of_freedom as f64)
+        .expect("df >= 1")
+        .sf(statistic);
+    ChiSquare {
+        statistic,
+        degrees_of_freedom,
+        p_value,
+        worst,
+        impossible: None,
+    }
+}
+
+#[cfg(feature = "mpfr")]
+pub use kernel_test::*;
+
+#[cfg(feature = "mpfr")]
+mod kernel_test {
+    use super::*;
+    use crate::certify::{holm, ReferenceLattice, RingPoint, Verdict};
+    use crate::error::Error;
+    use crate::lattice::{replica_rng, replica_seed, Coin, Ring};
+    use crate::models::RingRule;
+    use crate::proved::nearest_f64;
+    use crate::ring::{configurations, Outcomes, Transition};
+    use rug::Rational;
+
+    /// The largest ring [`transition_test`] takes (the exact step law is enumerated).
+    pub const MAX_TRANSITION_CELLS: u64 = 12;
+
+    /// A simulator that can run one time step from a given configuration.
+    ///
+    /// `cells` holds the configuration (`cells[i]` is 1 when cell `i` is occupied,
+    /// particles hop from `i` to `i + 1 mod L`); `step_from` runs one time step of `rule`
+    /// with hop probability `p` on it in place, drawing its randomness from `seed` only,
+    /// and returns the hops made. Closures `FnMut(RingRule, &mut [u8], f64, u64) -> u64`
+    /// implement it.
+    pub trait StepSimulator {
+        /// One time step from `cells`; returns the hops.
+        fn step_from(&mut self, rule: RingRule, cells: &mut [u8], p: f64, seed: u64) -> u64;
+    }
+
+    impl<F: FnMut(RingRule, &mut [u8], f64, u64) -> u64> StepSimulator for F {
+        fn step_from(&mut self, rule: RingRule, cells: &mut [u8], p: f64, seed: u64) -> u64 {
+            self(rule, cells, p, seed)
+        }
+    }
+
+    /// The reference lattice's step ([`RingRule::step`]) with
+    /// [`crate::lattice::replica_rng`]`(seed)`.
+    impl StepSimulator for ReferenceLattice {
+        fn step_from(&mut self, rule: RingRule, cells: &mut [u8], p: f64, seed: u64) -> u64 {
+            let mut ring = Ring::empty(cells.len() as u64).expect("non-empty ring");
+            ring.cells.copy_from_slice(cells);
+            ring.recount();
+            let coin = Coin::new(p).expect("p in (0, 1]");
+            let hops = rule.step(&mut ring, &coin, &mut replica_rng(seed));
+            cells.copy_from_slice(&ring.cells);
+            hops
+        }
+    }
+
+    /// The exact law of one time step of `rule` from `start` (bit `i` = cell `i`) on a
+    /// ring of `l <= 30` cells: the rule's kernel applied `kernel_per_step(l)` times
+    /// (random-sequential: `L` elementary updates), hops summed, equal
+    /// `(next, hops)` outcomes merged. Exact (rational) probabilities summing to 1.
+    pub fn step_kernel(rule: RingRule, l: u32, start: u32, p: &Rational) -> Vec<Transition> {
+        let mut law = Outcomes::start(start);
+        let mut cache: BTreeMap<u32, Vec<Transition>> = BTreeMap::new();
+        for _ in 0..rule.kernel_per_step(l) {
+            let mut next = Outcomes::default();
+            for (config, hops, prob) in law.iter() {
+                let k = cache
+                    .entry(config)
+                    .or_insert_with(|| rule.kernel(l, config, p));
+                for t in k.iter() {
+                    next.add(t.next, hops + t.hops, Rational::from(prob * &t.prob));
+                }
+            }
+            law = next;
+        }
+        law.into_transitions()
+    }
+
+    /// `count` start configurations of `n` particles on `l` cells, spread over the
+    /// increasing list of all `C(l, n)` ([`configurations`]): indices
+    /// `floor(i C / count)`, `i = 0..count` (all of them when `count >= C`).
+    pub fn spread_starts(l: u32, n: u32, count: usize) -> Vec<u32> {
+        let all = configurations(l, n);
+        let c = all.len();
+        if count >= c {
+            return all;
+        }
+        (0..count).map(|i| all[i * c / count]).collect()
+    }
+
+    /// One start configuration's test.
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct StartResult {
+        /// The start (bit `i` = cell `i`).
+        pub start: u32,
+        /// Steps sampled from it.
+        pub samples: usize,
+        /// Outcomes `(next, hops)` with non-zero exact probability.
+        pub outcomes: usize,
+        /// The chi-square test (keys `(next, hops)`).
+        pub chi_square: ChiSquare<(u32, u32)>,
+        /// The Holm threshold the p-value was compared with.
+        pub threshold: f64,
+        /// The verdict.
+        pub verdict: Verdict,
+    }
+
+    /// The report of [`transition_test`].
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct TransitionReport {
+        /// The ring tested.
+        pub point: RingPoint,
+        /// Family-wise alpha (Holm over the starts).
+        pub alpha: f64,
+        /// One result per start, in the order given.
+        pub starts: Vec<StartResult>,
+    }
+
+    /// A configuration as a row of cells: `#` occupied, `.` empty (cell 0 first).
+    pub fn cells_string(l: u32, config: u32) -> String {
+        (0..l)
+            .map(|i| if (config >> i) & 1 == 1 { '#' } else { '.' })
+            .collect()
+    }
+
+    impl TransitionReport {
+        /// `true` when no start is rejected.
+        pub fn passed(&self) -> bool {
+            self.starts.iter().all(|s| s.verdict == Verdict::Certified)
+        }
+
+        /// The start with the smallest p-value (its chi-square result holds the worst cell).
+        pub fn worst(&self) -> Option<&StartResult> {
+            self.starts
+                .iter()
+                .min_by(|a, b| a.chi_square.p_value.total_cmp(&b.chi_square.p_value))
+        }
+
+        /// A readable summary: one line per start with its p-value and worst cell.
+        pub fn summary(&self) -> String {
+            let l = self.point.l as u32;
+            let mut s = format!(
+                "one-step transition test, {}: {} starts at family-wise alpha = {:e} (Holm): {}\n",
+                self.point.label(),
+                self.starts.len(),
+                self.alpha,
+                if self.passed() { "passed" } else { "REJECTED" }
+            );
+            for r in &self.starts {
+                let c = &r.chi_square;
+                let worst = if let Some((next, hops)) = c.impossible.as_ref().map(|x| x.0) {
+                    format!(
+                        "impossible outcome {} with {hops} hops seen {} times",
+                        cells_string(l, next),
+                        c.impossible.as_ref().map_or(0, |x| x.1)
+                    )
+                } else if let Some(w) = &c.worst {
+                    let what = match &w.cell {
+                        Cell::One((next, hops)) => {
+                            format!("{} with {hops} hops", cells_string(l, *next))
+                        }
+                        Cell::Pooled(k) => format!("{k} pooled rare outcomes"),
+                    };
+                    format!(
+                        "worst cell {what}: observed {} vs expected {:.1}",
+                        w.observed, w.expected
+                    )
+                } else {
+                    "single outcome".into()
+                };
+                s.push_str(&format!(
+                    "  {:<9} start {}: chi2 = {:.2} on {} df, p = {:.2e}; {worst}\n",
+                    r.verdict.to_string(),
+                    cells_string(l, r.start),
+                    c.statistic,
+                    c.degrees_of_freedom,
+                    c.p_value
+                ));
+            }
+            s
+        }
+
+        /// Panics with the [`TransitionReport::summary`] unless the test passed.
+        pub fn assert_passed(&self) {
+            assert!(self.passed(), "{}", self.summary());
+        }
+    }
+
+    /// The one-step transition test: from each of `starts` (bit `i` = cell `i`, each with
+    /// `point.n` particles), runs `samples_per_start` single time steps of `simulator`
+    /// (sample `k` of start `j` with seed `replica_seed(replica_seed(master_seed, j), k)`
+    /// and the `f64` nearest to `point.p`) and compares the frequencies of
+    /// `(next configuration, hops)` with the exact law [`step_kernel`] by a chi-square
+    /// test ([`chi_square_test`], cells pooled below [`MIN_EXPECTED`]); Holm over the
+    /// starts at family-wise `alpha`.
+    ///
+    /// # Errors
+    /// [`Error::Unsupported`] for `L > MAX_TRANSITION_CELLS`; [`Error::BadRing`] for a
+    /// start that is not a configuration of `N` particles on `L` cells;
+    /// [`Error::OutOfRange`] for `alpha` outside (0, 1) or no starts; [`Error::Data`] when
+    /// `samples_per_start` is too small to test a start with more than one outcome (every
+    /// outcome pooled into one cell) or the simulator changes the particle number or
+    /// writes a cell other than 0 or 1.
+    ///
+    /// # Examples
+    /// ```
+    /// use asep_oracle::certify::{spread_starts, transition_test, ReferenceLattice, RingPoint};
+    /// use asep_oracle::RingRule;
+    /// use rug::Rational;
+    /// let point = RingPoint::new(RingRule::Parallel, 8, 3, Rational::from((1, 2))).unwrap();
+    /// let starts = spread_starts(8, 3, 3);
+    /// let report = transition_test(&mut ReferenceLattice, &point, &starts, 5000, 1, 1e-6).unwrap();
+    /// report.assert_passed();
+    /// ```
+    pub fn transition_test<S: StepSimulator + ?Sized>(
+        simulator: &mut S,
+        point: &RingPoint,
+        starts: &[u32],
+        samples_per_start: usize,
+        master_seed: u64,
+        alpha: f64,
+    ) -> Result<TransitionReport, Error> {
+        if !(alpha > 0.0 && alpha < 1.0) {
+            return Err(Error::out_of_range("alpha", alpha, "(0, 1)"));
+        }
+        if starts.is_empty() {
+            return Err(Error::out_of_range("number of starts", 0, "[1, inf)"));
+        }
+        if point.l > MAX_TRANSITION_CELLS {
+            return Err(Error::Unsupported {
+                reason: format!(
+                    "the transition test enumerates the exact step law: L = {} exceeds {MAX_TRANSITION_CELLS}",
+                    point.l
+                ),
+            });
+        }
+        let l = point.l as u32;
+        let p = nearest_f64(&point.p);
+        let mut results = Vec::with_capacity(starts.len());
+        for (j, &start) in starts.iter().enumerate() {
+            if start >> l != 0 || start.count_ones() as u64 != point.n {
+                return Err(Error::BadRing {
+                    reason: format!(
+                        "start {start:#b} is not a configuration of N = {} particles on L = {l} cells",
+                        point.n
+                    ),
+                });
+            }
+            let law = step_kernel(point.rule, l, start, &point.p);
+            let expected: BTreeMap<(u32, u32), f64> = law
+                .iter()
+                .map(|t| ((t.next, t.hops), t.prob.to_f64()))
+                .collect();
+            let start_cells = Ring::from_bits(l, start as u64).cells;
+            let mut cells = start_cells.clone();
+            let mut observed: BTreeMap<(u32, u32), u64> = BTreeMap::new();
+            let start_seed = replica_seed(master_seed, j as u64);
+            for k in 0..samples_per_start {
+                cells.copy_from_slice(&start_cells);
+                let hops =
+                    simulator.step_from(point.rule, &mut cells, p, replica_seed(start_seed, k as u64));
+                if cells.iter().any(|&c| c > 1)
+                    || cells.iter().map(|&c| c as u64).sum::<u64>() != point.n
+                {
+                    return Err(Error::Data {
+                        reason: format!(
+                            "{}: from start {} the simulator returned cells {:?} (not {} particles in cells of 0 or 1)",
+                            point.label(),
+                            cells_string(l, start),
+                            cells,
+                            point.n
+                        ),
+                    });
+                }
+                let next = cells
+                    .iter()
+                    .enumerate()
+                    .fold(0u32, |acc, (i, &c)| acc | ((c as u32) << i));
+                let hops = u32::try_from(hops).unwrap_or(u32::MAX);
+                *observed.entry((next, hops)).or_insert(0) += 1;
+            }
+            let chi_square =
+                chi_square_test(&observed, &expected, samples_per_start as u64, MIN_EXPECTED);
+            if law.len() > 1 && chi_square.impossible.is_none() && chi_square.degrees_of_freedom == 0
+            {
+                return Err(Error::Data {
+                    reason: format!(
+                        "{}: {samples_per_start} samples per start are too few to test start {} ({} outcomes, all expected fewer than {MIN_EXPECTED} times)",
+                        point.label(),
+                        cells_string(l, start),
+                        law.len()
+                    ),
+                });
+            }
+            results.push(StartResult {
+                start,
+                samples: samples_per_start,
+                outcomes: law.len(),
+                chi_square,
+                threshold: alpha,
+                verdict: Verdict::Certified,
+            });
+        }
+        let p_values: Vec<f64> = results.iter().map(|r| r.chi_square.p_value).collect();
+        for (r, (threshold, rejected)) in results.iter_mut().zip(holm(&p_values, alpha)) {
+            r.threshold = threshold;
+            if rejected {
+                r.verdict = Verdict::Rejected;
+            }
+        }
+        Ok(TransitionReport {
+            point: point.clone(),
+            alpha,
+            starts: results,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn chi_square_matches_a_hand_computation() {
+        // Counts 30, 50, 20 against 1/4, 1/2, 1/4 of 100: X^2 = 1 + 0 + 1 = 2 on 2 df;
+        // sf = exp(-1) = 0.36787944117144233 (chi-square with 2 df is exponential, mean 2).
+        let o: BTreeMap<u8, u64> = [(0, 30), (1, 50), (2, 20)].into();
+        let e: BTreeMap<u8, f64> = [(0, 0.25), (1, 0.5), (2, 0.25)].into();
+        let c = chi_square_test(&o, &e, 100, MIN_EXPECTED);
+        assert_eq!(c.degrees_of_freedom, 2);
+        assert!((c.statistic - 2.0).abs() < 1e-12);
+        assert!((c.p_value - (-1.0f64).exp()).abs() < 1e-12, "{}", c.p_value);
+        assert!(c.impossible.is_none());
+    }
+
+    #[test]
+    fn rare_outcomes_are_pooled_and_impossible_ones_fail() {
+        // Expected 60, 36, 3, 1 of 100: the last two (4 < 5) pool, and the pool merges
+        // into the smallest cell (36): cells 60 and 40, 1 df.
+        let e: BTreeMap<u8, f64> = [(0, 0.6), (1, 0.36), (2, 0.03), (3, 0.01)].into();
+        let o: BTreeMap<u8, u64> = [(0, 60), (1, 36), (2, 3), (3, 1)].into();
+        let c = chi_square_test(&o, &e, 100, MIN_EXPECTED);
+        assert_eq!(c.degrees_of_freedom, 1);
+        assert!(c.statistic.abs() < 1e-12);
+        let o: BTreeMap<u8, u64> = [(0, 59), (1, 36), (2, 3), (4, 2)].into();
+        let c = chi_square_test(&o, &e, 100, MIN_EXPECTED);
+        assert_eq!(c.p_value, 0.0);
+        assert_eq!(c.impossible, Some((4, 2)));
+    }
+}
