@@ -37,6 +37,13 @@ pub const POWER: f64 = 0.9;
 #[non_exhaustive]
 pub enum Method {
     /// Student's t on the replica means, Holm-Bonferroni across checkpoints.
+    ///
+    /// It assumes replica means that vary continuously enough to estimate their spread.
+    /// When every replica is equal (standard error 0) and differs from the target, the
+    /// checkpoint is rejected: right for a wrong simulator, but data can be that discrete
+    /// for a correct one too (the site sweeps at `p = 1`, whose hops over `T` steps take
+    /// one or two adjacent values: choose `T` with `J L T` an integer, e.g. a multiple of
+    /// `L - 1`).
     StudentT,
     /// Zero-variance dynamics: every replica must equal the target as an `f64`.
     ExactEquality,
@@ -49,9 +56,10 @@ pub struct Checkpoint {
     pub label: String,
     /// The exact finite-ring flow (the f64 nearest it).
     pub target: f64,
-    /// The physical range of a replica flow for this rule and ring; a replica outside it
-    /// is bad input, not a rejection.
+    /// The physical range of a replica flow for this rule and ring.
     pub range: (f64, f64),
+    /// What a replica outside [`Checkpoint::range`] means.
+    pub out_of_range: RangePolicy,
     /// Test method.
     pub method: Method,
     /// Independent replica means.
@@ -62,6 +70,17 @@ pub struct Checkpoint {
     /// length, DESIGN.md 2.7) and the units, so that velocities are also reported in
     /// vehicle lengths per time step and km/h.
     pub real_world: Option<(f64, crate::units::RealWorldUnits)>,
+}
+
+/// What a replica flow outside the physical range means.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RangePolicy {
+    /// Bad input ([`certify_checkpoints`] returns [`Error::Data`]): for flows read from a
+    /// file, where it is most likely a units mistake (hops not divided by `L T`).
+    BadInput,
+    /// A rejection of the checkpoint (p-value 0): for flows measured by [`certify`] from
+    /// a simulator, which made more hops than the rule allows.
+    Reject,
 }
 
 /// Accept or reject.
@@ -111,6 +130,9 @@ pub struct CheckpointResult {
     pub detectable_relative_bias: f64,
     /// The verdict.
     pub verdict: Verdict,
+    /// The first replica outside the physical range (index and flow), which rejects the
+    /// checkpoint under [`RangePolicy::Reject`].
+    pub outside_range: Option<(usize, f64)>,
     /// The velocity (hops per particle per step): exact, estimate, confidence interval
     /// (the flow's, scaled by `L / N`: the same test).
     pub velocity: (f64, f64, (f64, f64)),
@@ -145,8 +167,12 @@ impl Certificate {
             .iter()
             .filter(|r| r.verdict == Verdict::Rejected)
             .map(|r| {
+                let range = match r.outside_range {
+                    Some((i, v)) => format!("; replica {i} has flow {v:e}, outside the physical range"),
+                    None => String::new(),
+                };
                 format!(
-                    "  {}: estimate {:.10e} vs exact {:.10e} (relative error {:+.3e}, {:.1} standard errors, p = {:.3e} < {:.3e})",
+                    "  {}: estimate {:.10e} vs exact {:.10e} (relative error {:+.3e}, {:.1} standard errors, p = {:.3e} < {:.3e}){range}",
                     r.label,
                     r.estimate,
                     r.target,
@@ -197,14 +223,18 @@ impl Certificate {
         );
         for r in &self.results {
             s.push_str(&format!(
-                "  {:<9} {}: {:.8e} vs exact {:.8e}, rel. error {:+.2e}, p = {:.2e}, detects {:.2e} relative bias\n",
+                "  {:<9} {}: {:.8e} vs exact {:.8e}, rel. error {:+.2e}, p = {:.2e}, detects {:.2e} relative bias{}\n",
                 r.verdict.to_string(),
                 r.label,
                 r.estimate,
                 r.target,
                 r.relative_error,
                 r.p_value,
-                r.detectable_relative_bias
+                r.detectable_relative_bias,
+                match r.outside_range {
+                    Some((i, v)) => format!(" (replica {i}: flow {v:e} outside the physical range)"),
+                    None => String::new(),
+                }
             ));
         }
         s
@@ -324,12 +354,9 @@ pub fn certify_checkpoints(checkpoints: &[Checkpoint], alpha: f64) -> Result<Cer
                 ),
             });
         }
-        if let Some((i, v)) = c
-            .replicas
-            .iter()
-            .enumerate()
-            .find(|(_, v)| !v.is_finite() || **v < c.range.0 || **v > c.range.1)
-        {
+        if let Some((i, v)) = c.replicas.iter().enumerate().find(|(_, v)| {
+            !v.is_finite() || (c.out_of_range == RangePolicy::BadInput && c.outside(**v))
+        }) {
             return Err(Error::Data {
                 reason: format!(
                     "{}: replica {} has flow {v}, outside the physical range [{}, {}] of this rule and ring",
@@ -364,8 +391,24 @@ pub fn certify_checkpoints(checkpoints: &[Checkpoint], alpha: f64) -> Result<Cer
     Ok(Certificate { alpha, results })
 }
 
+impl Checkpoint {
+    fn outside(&self, v: f64) -> bool {
+        v < self.range.0 || v > self.range.1
+    }
+}
+
 fn evaluate(c: &Checkpoint, bonferroni: f64) -> CheckpointResult {
     let mut r = evaluate_flow(c, bonferroni);
+    r.outside_range = c
+        .replicas
+        .iter()
+        .copied()
+        .enumerate()
+        .find(|&(_, v)| c.outside(v));
+    if r.outside_range.is_some() {
+        r.p_value = 0.0;
+        r.verdict = Verdict::Rejected;
+    }
     let k = c.velocity_scale;
     r.velocity = (r.target * k, r.estimate * k, (r.ci.0 * k, r.ci.1 * k));
     r.velocity_real_world = c.real_world.map(|(ratio, units)| {
@@ -411,6 +454,7 @@ fn evaluate_flow(c: &Checkpoint, bonferroni: f64) -> CheckpointResult {
                 } else {
                     Verdict::Rejected
                 },
+                outside_range: None,
                 velocity: (0.0, 0.0, (0.0, 0.0)),
                 velocity_real_world: None,
             }
@@ -448,6 +492,7 @@ fn evaluate_flow(c: &Checkpoint, bonferroni: f64) -> CheckpointResult {
                 ci: (mean - t_crit * se, mean + t_crit * se),
                 detectable_relative_bias: detect,
                 verdict: Verdict::Certified,
+                outside_range: None,
                 velocity: (0.0, 0.0, (0.0, 0.0)),
                 velocity_real_world: None,
             }
@@ -476,12 +521,26 @@ pub fn max_hops_per_step(rule: crate::models::RingRule, l: u64, n: u64) -> u64 {
     }
 }
 
-/// `true` when the rule has zero-variance dynamics at this `p` after its transient:
-/// every rule at `p = 1` except random-sequential and shuffled, whose random order
-/// remains (DESIGN.md section 4).
+/// `true` when every replica of the rule at this `p` makes exactly `J L` hops per step
+/// after its transient, so that the flow is certified by exact equality: at `p = 1`,
+/// parallel and rule-184 (`min(N, L-N)` hops), backward-ordered (`N`: every cluster
+/// moves as a whole), forward-ordered (`L - N`: every gap is crossed) and
+/// sublattice-parallel. Not random-sequential and shuffled (their random order remains),
+/// and not the site sweeps: at `p = 1` their dynamics are deterministic but the hops per
+/// step depend on the configuration (backward sweep `J L = L N / (L - 1)`, not an
+/// integer in general), so the replicas vary with their stationary start and are
+/// t-tested (found by `tests/certify.rs`, which certifies them at `p = 1`).
 pub fn is_deterministic(rule: crate::models::RingRule, p: f64) -> bool {
     use crate::models::RingRule;
-    p == 1.0 && !matches!(rule, RingRule::RandomSequential | RingRule::Shuffled)
+    p == 1.0
+        && matches!(
+            rule,
+            RingRule::Parallel
+                | RingRule::Rule184
+                | RingRule::BackwardOrdered
+                | RingRule::ForwardOrdered
+                | RingRule::SublatticeParallel
+        )
 }
 
 #[cfg(feature = "mpfr")]
@@ -589,6 +648,7 @@ mod ring_certification {
                     0.0,
                     max_hops_per_step(self.rule, self.l, self.n) as f64 / self.l as f64,
                 ),
+                out_of_range: RangePolicy::BadInput,
                 method: if is_deterministic(self.rule, p) {
                     Method::ExactEquality
                 } else {
@@ -616,10 +676,16 @@ mod ring_certification {
     }
 
     impl Budget {
-        /// The default budget: 32 replicas of 20,000 counted steps. On rings of 20 to 50
-        /// cells it detects a relative bias of the flow of about 0.3% to 0.8% with 90%
-        /// power at alpha = 1e-6 (the certificate reports the figure for each checkpoint;
-        /// `tests/certify.rs` measures it).
+        /// The default budget: 32 replicas of 20,000 counted steps. The smallest relative
+        /// bias of the flow it detects with 90% power, measured in `tests/certify.rs`
+        /// (`the_independent_simulator_is_certified_at_the_default_budget`: three
+        /// checkpoints at family-wise alpha = 1e-6, so each at 3.3e-7; seeds fixed):
+        /// 0.44% for parallel L = 20, N = 6, p = 3/4; 0.52% for random-sequential
+        /// L = 50, N = 15, p = 3/4; 0.32% for backward-ordered L = 20, N = 6, p = 3/4.
+        /// A coin 1% too high (relative) is rejected on all three with p < 1e-19, and
+        /// L - 1 elementary updates per random-sequential step (a 2% bias at L = 50)
+        /// with p = 6e-24. The figure scales like `1 / sqrt(replicas * steps)`; the
+        /// certificate reports it for each checkpoint.
         pub const DEFAULT: Budget = Budget {
             replicas: 32,
             steps: 20_000,
@@ -750,12 +816,10 @@ mod ring_certification {
     ) -> Result<Certificate, Error> {
         let mut checkpoints = Vec::with_capacity(points.len());
         for point in points {
-            checkpoints.push(point.checkpoint(replica_flows(
-                simulator,
-                point,
-                budget,
-                master_seed,
-            )?)?);
+            let mut c = point.checkpoint(replica_flows(simulator, point, budget, master_seed)?)?;
+            // A simulator that makes more hops than the rule allows is wrong, not bad input.
+            c.out_of_range = RangePolicy::Reject;
+            checkpoints.push(c);
         }
         certify_checkpoints(&checkpoints, alpha)
     }
@@ -817,6 +881,7 @@ mod tests {
             label: label.into(),
             target,
             range: (0.0, 1.0),
+            out_of_range: RangePolicy::BadInput,
             method: Method::StudentT,
             replicas,
             velocity_scale: 2.0,

@@ -150,7 +150,10 @@ pub fn chi_square_test<K: Ord + Clone>(
     for (cell, o, e) in cells.iter() {
         let contribution = (o - e) * (o - e) / e;
         statistic += contribution;
-        if worst.as_ref().map_or(true, |w| contribution > w.contribution) {
+        if worst
+            .as_ref()
+            .map_or(true, |w| contribution > w.contribution)
+        {
             worst = Some(WorstCell {
                 cell: cell.clone(),
                 observed: *o,
@@ -424,8 +427,12 @@ mod kernel_test {
             let start_seed = replica_seed(master_seed, j as u64);
             for k in 0..samples_per_start {
                 cells.copy_from_slice(&start_cells);
-                let hops =
-                    simulator.step_from(point.rule, &mut cells, p, replica_seed(start_seed, k as u64));
+                let hops = simulator.step_from(
+                    point.rule,
+                    &mut cells,
+                    p,
+                    replica_seed(start_seed, k as u64),
+                );
                 if cells.iter().any(|&c| c > 1)
                     || cells.iter().map(|&c| c as u64).sum::<u64>() != point.n
                 {
@@ -448,7 +455,9 @@ mod kernel_test {
             }
             let chi_square =
                 chi_square_test(&observed, &expected, samples_per_start as u64, MIN_EXPECTED);
-            if law.len() > 1 && chi_square.impossible.is_none() && chi_square.degrees_of_freedom == 0
+            if law.len() > 1
+                && chi_square.impossible.is_none()
+                && chi_square.degrees_of_freedom == 0
             {
                 return Err(Error::Data {
                     reason: format!(
