@@ -53,8 +53,14 @@ fn main() {
         RingPoint::new(RingRule::Parallel, 30, 15, Rational::from((1, 2))).unwrap(),
     ];
     let mut simulator = my_parallel_simulator;
-    let cert = certify(&mut simulator, &points, &Budget::DEFAULT, 2024, DEFAULT_ALPHA)
-        .expect("valid points and budget");
+    let cert = certify(
+        &mut simulator,
+        &points,
+        &Budget::DEFAULT,
+        2024,
+        DEFAULT_ALPHA,
+    )
+    .expect("valid points and budget");
     print!("{}", cert.summary());
     cert.assert_certified();
     println!("my simulator is certified");
