@@ -174,6 +174,22 @@ fn proved_table(c: &mut Criterion) {
     group.finish();
 }
 
+fn golden_tables(c: &mut Criterion) {
+    // Checked first: the generated files are the committed golden/ byte for byte.
+    let files = asep_oracle::golden::generate().expect("golden tables");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("golden");
+    assert_eq!(
+        asep_oracle::golden::check(&dir, &files).expect("golden dir"),
+        None
+    );
+    let mut group = c.benchmark_group("golden");
+    group.throughput(Throughput::Elements(files.len() as u64));
+    group.bench_function("generate_all_files", |b| {
+        b.iter(|| black_box(asep_oracle::golden::generate().expect("golden tables")))
+    });
+    group.finish();
+}
+
 fn config() -> Criterion {
     Criterion::default()
         .sample_size(10)
@@ -184,6 +200,6 @@ fn config() -> Criterion {
 criterion_group! {
     name = benches;
     config = config();
-    targets = ieee, multiprecision, proved_table
+    targets = ieee, multiprecision, proved_table, golden_tables
 }
 criterion_main!(benches);
