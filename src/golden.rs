@@ -221,22 +221,39 @@ pub fn extrema_table() -> Result<String, Error> {
 /// # Errors
 /// Only if a value cannot be proved.
 pub fn tables() -> Result<Vec<GoldenFile>, Error> {
+    tables_observed(&mut |_| {})
+}
+
+/// The (model, p) of every flow table, in the order of [`tables`].
+fn flow_tables() -> Vec<(Model, &'static str)> {
+    Model::ALL
+        .iter()
+        .flat_map(|&model| P_VALUES.iter().map(move |&p| (model, p)))
+        .filter(|&(model, p)| model != Model::Rule184 || p == "1")
+        .collect()
+}
+
+/// The paths of [`tables`], in its order, without computing them.
+pub fn table_paths() -> Vec<String> {
+    flow_tables()
+        .into_iter()
+        .map(|(model, p)| flow_table_path(model, p))
+        .chain(std::iter::once("extrema.csv".into()))
+        .collect()
+}
+
+/// [`tables`], calling `done(path)` after each file is computed (a progress display's
+/// hook).
+fn tables_observed(done: &mut dyn FnMut(&str)) -> Result<Vec<GoldenFile>, Error> {
     let mut files = Vec::new();
-    for &model in Model::ALL {
-        for p in P_VALUES {
-            if model == Model::Rule184 && p != "1" {
-                continue;
-            }
-            files.push(GoldenFile {
-                path: flow_table_path(model, p),
-                contents: flow_table(model, p)?,
-            });
-        }
+    let mut push = |path: String, contents: String| {
+        done(&path);
+        files.push(GoldenFile { path, contents });
+    };
+    for (model, p) in flow_tables() {
+        push(flow_table_path(model, p), flow_table(model, p)?);
     }
-    files.push(GoldenFile {
-        path: "extrema.csv".into(),
-        contents: extrema_table()?,
-    });
+    push("extrema.csv".into(), extrema_table()?);
     Ok(files)
 }
 
@@ -282,7 +299,17 @@ pub fn manifest(files: &[GoldenFile]) -> String {
 /// # Errors
 /// Only if a value cannot be proved.
 pub fn generate() -> Result<Vec<GoldenFile>, Error> {
-    let mut files = tables()?;
+    generate_observed(&mut |_| {})
+}
+
+/// [`generate`], calling `done(path)` after each table is computed (the manifest, built
+/// from them, is not reported): the hook for a progress display over
+/// [`table_paths`]`().len()` files.
+///
+/// # Errors
+/// Only if a value cannot be proved.
+pub fn generate_observed(done: &mut dyn FnMut(&str)) -> Result<Vec<GoldenFile>, Error> {
+    let mut files = tables_observed(done)?;
     let m = manifest(&files);
     files.push(GoldenFile {
         path: "manifest.json".into(),

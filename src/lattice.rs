@@ -337,14 +337,33 @@ pub fn run_replica(
     burn_in: u64,
     seed: u64,
 ) -> u128 {
+    run_replica_observed(rule, ring, n, coin, steps, burn_in, seed, |_| {})
+}
+
+/// [`run_replica`], calling `after_step(k)` after the `k`-th step (`k = 1 ..= burn_in +
+/// steps`, burn-in steps included): the hook for a progress display. The replica is the
+/// same as `run_replica`'s, step for step and hop for hop.
+#[allow(clippy::too_many_arguments)]
+pub fn run_replica_observed<F: FnMut(u64)>(
+    rule: crate::models::RingRule,
+    ring: &mut Ring,
+    n: usize,
+    coin: &Coin,
+    steps: u64,
+    burn_in: u64,
+    seed: u64,
+    mut after_step: F,
+) -> u128 {
     let mut rng = replica_rng(seed);
     rule.sample(ring, n, coin.p(), &mut rng);
-    for _ in 0..burn_in {
+    for k in 1..=burn_in {
         rule.step(ring, coin, &mut rng);
+        after_step(k);
     }
     let mut hops: u128 = 0;
-    for _ in 0..steps {
+    for k in 1..=steps {
         hops += rule.step(ring, coin, &mut rng) as u128;
+        after_step(burn_in + k);
     }
     hops
 }

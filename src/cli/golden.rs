@@ -21,7 +21,12 @@ pub struct Args {
 
 pub fn run(args: Args) -> Result<(), Failure> {
     let start = std::time::Instant::now();
-    let files = golden::generate()?;
+    let bar = super::progress::bar(golden::table_paths().len() as u64, "files", "golden");
+    let files = golden::generate_observed(&mut |path| {
+        bar.set_message(format!("golden {path}"));
+        bar.inc(1);
+    })?;
+    bar.finish_and_clear();
     if let Some(dir) = args.out {
         golden::write(&dir, &files)?;
         eprintln!(

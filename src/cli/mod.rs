@@ -6,6 +6,7 @@ mod extrema;
 mod golden;
 mod output;
 mod plot;
+mod progress;
 mod ring;
 mod road;
 mod simulate;

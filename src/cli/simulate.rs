@@ -1,7 +1,9 @@
 //! `simulate`: independent replicas of the reference lattice, one row per replica.
 
 use super::{Failure, Format, Table};
-use asep_oracle::lattice::{default_burn_in, replica_seed, run_replica, Coin, Ring, MAX_CELLS};
+use asep_oracle::lattice::{
+    default_burn_in, replica_seed, run_replica_observed, Coin, Ring, MAX_CELLS,
+};
 use asep_oracle::models::RingRule;
 use asep_oracle::proved::nearest_f64;
 use asep_oracle::ring;
@@ -94,11 +96,34 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let burn_in = args.burn_in.unwrap_or(default_burn_in(rule, l, n));
     let mut table = Table::new(&["replica", "seed", "steps", "hops", "flow"]);
     let mut ring = Ring::empty(l)?;
+    // Progress in time steps (burn-in included) over all replicas, so that one long
+    // replica shows progress too; the position is updated every PROGRESS_CHUNK steps.
+    const PROGRESS_CHUNK: u64 = 1024;
+    let per_replica = burn_in.saturating_add(args.steps);
+    let bar = super::progress::bar(
+        per_replica.saturating_mul(args.replicas),
+        "steps",
+        "simulate",
+    );
     for i in 0..args.replicas {
         let seed = replica_seed(args.seed, i);
-        let hops = run_replica(
-            rule, &mut ring, n as usize, &coin, args.steps, burn_in, seed,
+        bar.set_message(format!("replica {}/{}", i + 1, args.replicas));
+        let base = per_replica.saturating_mul(i);
+        let hops = run_replica_observed(
+            rule,
+            &mut ring,
+            n as usize,
+            &coin,
+            args.steps,
+            burn_in,
+            seed,
+            |k| {
+                if k % PROGRESS_CHUNK == 0 {
+                    bar.set_position(base.saturating_add(k));
+                }
+            },
         );
+        bar.set_position(base.saturating_add(per_replica));
         let flow = nearest_f64(&Rational::from((
             rug::Integer::from(hops),
             rug::Integer::from(l) * args.steps,
@@ -111,5 +136,6 @@ pub fn run(args: Args) -> Result<(), Failure> {
             super::output::shortest(flow),
         ]);
     }
+    bar.finish_and_clear();
     table.print(args.format)
 }
