@@ -67,6 +67,18 @@ fn piped_stderr_carries_no_progress_bar() {
     assert!(!has_progress_output(&stderr), "golden: {stderr:?}");
     // only the closing line
     assert_eq!(stderr.lines().count(), 1, "{stderr:?}");
+
+    let svg = tmp_dir("plot").join("fig2.svg");
+    let stderr = piped_stderr(&[
+        "plot",
+        "--figure",
+        "2",
+        "--simulate",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(!has_progress_output(&stderr), "plot --simulate: {stderr:?}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr:?}");
 }
 
 /// The positive control: under a pseudo-terminal (util-linux `script`) the same run does

@@ -162,6 +162,91 @@ fn every_model_plots() {
     }
 }
 
+/// The number of elements of `svg` that start with `prefix` (e.g. `<circle`) and contain
+/// `attrs`.
+fn elements(svg: &str, prefix: &str, attrs: &str) -> usize {
+    svg.lines()
+        .filter(|l| l.starts_with(prefix) && l.contains(attrs))
+        .count()
+}
+
+#[test]
+fn simulate_overlays_points_with_error_bars() {
+    let svg = plot("fig2-simulate.svg", &["--figure", "2", "--simulate"]);
+    // The points of the first rule (parallel, p = 0.9) are red, RGB(200, 30, 30); those
+    // of the second (rule-184) blue, RGB(30, 90, 210) (src/cli/plot/simulate.rs).
+    let (red, blue) = ("#C81E1E", "#1E5AD2");
+    // 9 densities x 2 rings (calibrated filled, non-calibrated open) per rule, each in
+    // both panels: 18 filled and 18 open circles, plus one of each in the legend. (No two
+    // of the 9 densities round to the same N on L = 200.)
+    for color in [red, blue] {
+        let filled = format!(r#"fill="{color}" stroke="none""#);
+        let open = format!(r#"fill="none" stroke="{color}""#);
+        assert_eq!(elements(&svg, "<circle", &filled), 19, "{color} dots");
+        assert_eq!(elements(&svg, "<circle", &open), 19, "{color} open circles");
+    }
+    // Error bars, 1 px: parallel at p = 0.9 is random, so each of its 36 points has a bar
+    // and two caps, plus the legend's two sample bars; rule-184 is deterministic (zero
+    // variance after its transient): no bars, only the legend's two.
+    let bars = |color: &str| {
+        elements(
+            &svg,
+            "<polyline",
+            &format!(r#"stroke="{color}" stroke-width="1""#),
+        )
+    };
+    assert_eq!(bars(red), 36 * 3 + 2);
+    assert_eq!(bars(blue), 2);
+    // The caption says what the points and intervals are.
+    for text in [
+        "ASEP (parallel, p = 0.9): lattice, N = round(L ρ f(ρ)), L = 200",
+        "rule-184 CA: lattice, N = round(L ρ), L = 200",
+        "Points: the reference lattice on rings of L = 200 cells, mean of 10 replicas × 2000 steps (seed 1)",
+        "95% simultaneous confidence intervals (Student t at the Bonferroni level 1 − 0.05/18)",
+        "Finite rings sit O(1/L) off the L → ∞ curves;",
+        "all 36 points are consistent with their exact finite-ring flows",
+    ] {
+        assert!(svg.contains(text), "missing text {text:?}");
+    }
+    // Without --simulate, no overlay.
+    let plain = plot("fig2-plain.svg", &["--figure", "2"]);
+    assert_eq!(elements(&plain, "<circle", red), 0);
+}
+
+#[test]
+fn simulate_options_are_checked() {
+    let out = out_path("never-simulated.svg");
+    let out = out.to_str().unwrap();
+    let sim = |extra: &[&str], needle: &str| {
+        let mut args = vec!["plot", "--out", out];
+        args.extend_from_slice(extra);
+        refused(&args, needle);
+    };
+    sim(
+        &["--figure", "1", "--simulate", "--replicas", "5"],
+        "replicas = 5",
+    );
+    sim(
+        &["--figure", "1", "--simulate", "--steps", "0"],
+        "steps = 0",
+    );
+    sim(&["--figure", "1", "--simulate", "--L", "1"], "L = 1");
+    sim(
+        &[
+            "--model",
+            "sublattice-parallel",
+            "--p",
+            "0.5",
+            "--simulate",
+            "--L",
+            "201",
+        ],
+        "L = 201",
+    );
+    // the simulation options need --simulate
+    sim(&["--figure", "1", "--L", "100"], "--simulate");
+}
+
 /// The run exits 2 with nothing on stdout and a message containing `needle`.
 fn refused(args: &[&str], needle: &str) {
     let out = run(args);
@@ -270,6 +355,8 @@ fn committed_figures_are_reproduced_byte_for_byte() {
         ("fig1.svg", &["--figure", "1"][..]),
         ("fig2.svg", &["--figure", "2"][..]),
         ("fig1-si.svg", &["--figure", "1", "--units", "si"][..]),
+        // fixed default seed (1), L = 200, 10 replicas x 2000 steps
+        ("fig2-simulate.svg", &["--figure", "2", "--simulate"][..]),
     ] {
         let drawn = plot(&format!("committed-{file}"), args);
         let committed = std::fs::read_to_string(docs.join(file)).unwrap();

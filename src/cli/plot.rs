@@ -1,6 +1,7 @@
 //! `plot`: the paper's figures, and the same two panels for any rule, as SVG.
 
 mod figure;
+mod simulate;
 
 use super::Failure;
 use asep_oracle::format::exact_rational;
@@ -8,6 +9,7 @@ use asep_oracle::proved::{check_exact_p, nearest_f64};
 use asep_oracle::units::RealWorldUnits;
 use asep_oracle::{Calibration, Model};
 use figure::{FigureSpec, Line, BLACK_LINE, GRAY_LINE};
+use rug::Rational;
 
 /// Flow-density and velocity-density diagrams as an SVG file.
 ///
@@ -18,7 +20,17 @@ use figure::{FigureSpec, Line, BLACK_LINE, GRAY_LINE};
 /// gray). --model draws one rule. --units si converts the axes to veh/km, veh/h and km/h
 /// (DESIGN.md 2.7). Nothing is written to stdout.
 ///
+/// --simulate adds points of the reference lattice: for rho = 0.1, ..., 0.9 a ring of
+/// --L cells with N = round(L rho f(rho)) particles (filled dots, on the calibrated
+/// curves) and one with N = round(L rho) (open circles, on the non-calibrated curves),
+/// --replicas replicas of --steps steps each, drawn at the realised density with 95%
+/// simultaneous (Bonferroni) confidence intervals. Finite rings sit O(1/L) off the
+/// L -> infinity curves; each point is also certified against its exact finite-ring flow
+/// (the caption says the verdict).
+///
 /// Example: asep-oracle plot --figure 2 --out fig2.svg
+///
+/// Example: asep-oracle plot --figure 2 --simulate --L 200 --replicas 10 --steps 2000 --out fig2-simulate.svg
 ///
 /// Example: asep-oracle plot --model backward-ordered --p 0.75 --units si --out bo.svg
 #[derive(clap::Args, Debug)]
@@ -49,6 +61,21 @@ pub struct Args {
     /// The SVG file to write.
     #[arg(long)]
     out: std::path::PathBuf,
+    /// Overlay reference-lattice points with confidence intervals.
+    #[arg(long)]
+    simulate: bool,
+    /// Ring size for --simulate (even for sublattice-parallel).
+    #[arg(long = "L", default_value_t = 200, requires = "simulate")]
+    l: u64,
+    /// Independent replicas per ring for --simulate (at least 10).
+    #[arg(long, default_value_t = 10, requires = "simulate")]
+    replicas: usize,
+    /// Counted time steps per replica for --simulate.
+    #[arg(long, default_value_t = 2000, requires = "simulate")]
+    steps: u64,
+    /// Master seed for --simulate.
+    #[arg(long, default_value_t = 1, requires = "simulate")]
+    seed: u64,
 }
 
 /// Axis units of `plot`.
@@ -60,13 +87,14 @@ pub enum Units {
     Si,
 }
 
-/// A rule at an exact p: the `f64` nearest to p, and p's exact text for the title.
+/// A rule at an exact p: the `f64` nearest to p, and p exactly (for the title and the
+/// simulated rings).
 fn line(
     model: Model,
     p_text: &str,
     name: String,
     color: plotters::style::RGBColor,
-) -> Result<(Line, String), Failure> {
+) -> Result<(Line, Rational), Failure> {
     let p = super::exact("p", p_text)?;
     check_exact_p(model, &p)?;
     Ok((
@@ -76,11 +104,12 @@ fn line(
             name,
             color,
         },
-        exact_rational(&p),
+        p,
     ))
 }
 
-fn spec(args: &Args) -> Result<FigureSpec, Failure> {
+/// The figure's description, and its rules with their exact p.
+fn spec(args: &Args) -> Result<(FigureSpec, Vec<(Line, Rational)>), Failure> {
     let calibration = super::calibration(&args.calibration)?;
     let units = match args.units {
         Units::Model => None,
@@ -92,20 +121,20 @@ fn spec(args: &Args) -> Result<FigureSpec, Failure> {
     };
     let (title, lines) = match (args.figure, &args.model) {
         (Some(1), _) => {
-            let (l, _) = line(Model::RandomSequential, "1", String::new(), BLACK_LINE)?;
+            let l = line(Model::RandomSequential, "1", String::new(), BLACK_LINE)?;
             (
                 format!("Fig. 1: ASEP, random-sequential update, p = 1{cal_note}"),
                 vec![l],
             )
         }
         (Some(2), _) => {
-            let (asep, _) = line(
+            let asep = line(
                 Model::Parallel,
                 "0.9",
                 "ASEP (parallel, p = 0.9)".into(),
                 BLACK_LINE,
             )?;
-            let (ca, _) = line(Model::Rule184, "1", "rule-184 CA".into(), GRAY_LINE)?;
+            let ca = line(Model::Rule184, "1", "rule-184 CA".into(), GRAY_LINE)?;
             (
                 format!("Fig. 2: ASEP, parallel update, p = 0.9 (black), and rule-184 CA (gray){cal_note}"),
                 vec![asep, ca],
@@ -118,7 +147,8 @@ fn spec(args: &Args) -> Result<FigureSpec, Failure> {
         }
         (None, Some(name)) => {
             let model = super::model(name)?;
-            let (l, p) = line(model, &args.p, String::new(), BLACK_LINE)?;
+            let l = line(model, &args.p, String::new(), BLACK_LINE)?;
+            let p = exact_rational(&l.1);
             (format!("{model}, p = {p}{cal_note}"), vec![l])
         }
         (None, None) => {
@@ -134,19 +164,33 @@ fn spec(args: &Args) -> Result<FigureSpec, Failure> {
         ),
         None => title,
     };
-    Ok(FigureSpec {
-        title,
+    Ok((
+        FigureSpec {
+            title,
+            lines: lines.iter().map(|(l, _)| l.clone()).collect(),
+            calibration,
+            units,
+            notes: Vec::new(),
+        },
         lines,
-        calibration,
-        units,
-    })
+    ))
 }
 
 pub fn run(args: Args) -> Result<(), Failure> {
-    let spec = spec(&args)?;
-    // The hook for `--simulate`: reference-lattice estimates with confidence intervals
-    // go here as `figure::Overlay`s; none yet.
-    let overlays = Vec::new();
+    let (mut spec, lines) = spec(&args)?;
+    let overlays = if args.simulate {
+        let options = simulate::Options {
+            l: args.l,
+            replicas: args.replicas,
+            steps: args.steps,
+            seed: args.seed,
+        };
+        let (overlays, notes) = simulate::overlays(&lines, spec.calibration, &options)?;
+        spec.notes = notes;
+        overlays
+    } else {
+        Vec::new()
+    };
     let svg = figure::render_svg(&figure::build(&spec, &overlays)?)?;
     std::fs::write(&args.out, svg).map_err(|e| {
         Failure::BadInput(format!("cannot write --out {}: {e}", args.out.display()))

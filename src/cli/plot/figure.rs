@@ -62,6 +62,9 @@ pub struct FigureSpec {
     /// `Some` for veh/km, veh/h and km/h axes (DESIGN.md 2.7); `None` for the model's own
     /// units (density in [0, 1], flow and velocity per time step).
     pub units: Option<RealWorldUnits>,
+    /// Caption lines printed below the legend (what the overlay points and their bars
+    /// are); empty for none.
+    pub notes: Vec<String>,
 }
 
 /// A measured point with its confidence interval, in the model's own units: the
@@ -79,9 +82,9 @@ pub struct OverlayPoint {
     pub hi: f64,
 }
 
-/// Points drawn on top of one panel's curves, as dots with vertical error bars: the hook
-/// for `plot --simulate` (reference-lattice estimates with their confidence intervals).
-/// `plot` passes an empty list until the simulation is wired in.
+/// Points drawn on top of one panel's curves, as dots with vertical error bars:
+/// `plot --simulate`'s reference-lattice estimates with their confidence intervals.
+/// Points above a clipped panel's top are not drawn, and bars are cut at the top.
 #[derive(Clone, Debug)]
 pub struct Overlay {
     /// The legend entry.
@@ -90,6 +93,8 @@ pub struct Overlay {
     pub panel: PanelKind,
     /// Its colour.
     pub color: RGBColor,
+    /// Filled dots (`true`) or open circles (`false`).
+    pub filled: bool,
     /// The points.
     pub points: Vec<OverlayPoint>,
 }
@@ -149,6 +154,8 @@ pub enum Swatch {
     Dashed,
     /// A dot with an error bar (overlay points).
     Point,
+    /// An open circle with an error bar (overlay points).
+    OpenPoint,
 }
 
 /// One entry of the legend shared by both panels.
@@ -173,6 +180,8 @@ pub struct Figure {
     /// The legend, in rows of two: each rule's calibrated and non-calibrated entries, then
     /// the overlays.
     pub legend: Vec<LegendEntry>,
+    /// Caption lines below the legend.
+    pub notes: Vec<String>,
 }
 
 /// Unit conversion of one axis.
@@ -439,11 +448,12 @@ pub fn build(spec: &FigureSpec, overlays: &[Overlay]) -> Result<Figure, Failure>
                     points: o
                         .points
                         .iter()
+                        .filter(|q| q.value <= top)
                         .map(|q| OverlayPoint {
                             rho: convert(units, None, q.rho),
                             value: convert(units, Some(kind), q.value),
-                            lo: convert(units, Some(kind), q.lo),
-                            hi: convert(units, Some(kind), q.hi),
+                            lo: convert(units, Some(kind), q.lo.min(top)),
+                            hi: convert(units, Some(kind), q.hi.min(top)),
                         })
                         .collect(),
                     ..o.clone()
@@ -467,7 +477,11 @@ pub fn build(spec: &FigureSpec, overlays: &[Overlay]) -> Result<Figure, Failure>
             legend.push(LegendEntry {
                 label: o.label.clone(),
                 color: o.color,
-                swatch: Swatch::Point,
+                swatch: if o.filled {
+                    Swatch::Point
+                } else {
+                    Swatch::OpenPoint
+                },
             });
         }
     }
@@ -475,6 +489,7 @@ pub fn build(spec: &FigureSpec, overlays: &[Overlay]) -> Result<Figure, Failure>
         title: spec.title.clone(),
         panels,
         legend,
+        notes: spec.notes.clone(),
     })
 }
 
@@ -485,6 +500,8 @@ pub const WIDTH: u32 = 1200;
 pub const PANELS_HEIGHT: u32 = 520;
 /// Height of one legend row, in pixels.
 pub const LEGEND_ROW: u32 = 24;
+/// Height of one caption line below the legend, in pixels.
+pub const NOTE_ROW: u32 = 18;
 
 fn drawing_failure<E: std::fmt::Debug>(e: E) -> Failure {
     Failure::BadInput(format!("plot rendering failed: {e:?}"))
@@ -509,7 +526,11 @@ fn tick(v: &f64) -> String {
 /// A plotters drawing error (not expected for the SVG backend writing to a string).
 pub fn render_svg(figure: &Figure) -> Result<String, Failure> {
     let rows = figure.legend.len().div_ceil(2) as u32;
-    let legend_height = rows * LEGEND_ROW + 16;
+    let notes_height = match figure.notes.len() as u32 {
+        0 => 0,
+        n => n * NOTE_ROW + 8,
+    };
+    let legend_height = rows * LEGEND_ROW + 16 + notes_height;
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (WIDTH, PANELS_HEIGHT + legend_height))
@@ -524,6 +545,7 @@ pub fn render_svg(figure: &Figure) -> Result<String, Failure> {
             draw_panel(area, panel)?;
         }
         draw_legend(&legend, &figure.legend)?;
+        draw_notes(&legend, &figure.notes, (rows * LEGEND_ROW + 16) as i32)?;
         root.present().map_err(drawing_failure)?;
     }
     Ok(svg)
@@ -543,13 +565,17 @@ fn draw_legend<DB: DrawingBackend>(
         match entry.swatch {
             Swatch::Solid => area.draw(&PathElement::new(sample, style)),
             Swatch::Dashed => area.draw(&DashedPathElement::new(sample, DASH.0, DASH.1, style)),
-            Swatch::Point => {
+            Swatch::Point | Swatch::OpenPoint => {
                 let thin = ShapeStyle::from(&entry.color).stroke_width(1);
                 area.draw(&PathElement::new(
                     vec![(x + 20, y - 7), (x + 20, y + 7)],
                     thin,
                 ))
-                .and_then(|_| area.draw(&Circle::new((x + 20, y), 3, entry.color.filled())))
+                .and_then(|_| {
+                    dot_styles(entry.color, entry.swatch == Swatch::Point)
+                        .into_iter()
+                        .try_for_each(|(r, dot)| area.draw(&Circle::new((x + 20, y), r, dot)))
+                })
             }
         }
         .map_err(drawing_failure)?;
@@ -558,6 +584,41 @@ fn draw_legend<DB: DrawingBackend>(
             .color(&BLACK)
             .pos(Pos::new(HPos::Left, VPos::Center));
         area.draw(&Text::new(entry.label.clone(), (x + 52, y), font))
+            .map_err(drawing_failure)?;
+    }
+    Ok(())
+}
+
+/// Radius of the overlay dots, in pixels.
+const DOT_RADIUS: u32 = 3;
+
+/// An overlay dot, as circles drawn in order: filled, or an open circle (a white disc,
+/// hiding the curve and the bar inside it, then the coloured ring). A bar shorter than
+/// the dot is hidden by it.
+fn dot_styles(color: RGBColor, filled: bool) -> Vec<(u32, ShapeStyle)> {
+    if filled {
+        vec![(DOT_RADIUS, color.filled())]
+    } else {
+        vec![
+            (DOT_RADIUS, WHITE.filled()),
+            (DOT_RADIUS, ShapeStyle::from(&color).stroke_width(1)),
+        ]
+    }
+}
+
+/// The caption lines, left-aligned under the legend starting `top` pixels down.
+fn draw_notes<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    notes: &[String],
+    top: i32,
+) -> Result<(), Failure> {
+    for (i, note) in notes.iter().enumerate() {
+        let font = ("sans-serif", 13)
+            .into_font()
+            .color(&RGBColor(60, 60, 60))
+            .pos(Pos::new(HPos::Left, VPos::Center));
+        let y = top + (i as u32 * NOTE_ROW + NOTE_ROW / 2) as i32;
+        area.draw(&Text::new(note.clone(), (30, y), font))
             .map_err(drawing_failure)?;
     }
     Ok(())
@@ -640,28 +701,26 @@ fn draw_panel<DB: DrawingBackend>(
         let color = overlay.color;
         let style = ShapeStyle::from(&color).stroke_width(1);
         let cap = panel.x_max * 0.004;
+        // a bar of zero width (a deterministic ring) is not drawn
+        let barred = || overlay.points.iter().filter(|q| q.hi > q.lo);
         chart
             .draw_series(
-                overlay
-                    .points
-                    .iter()
-                    .map(|q| PathElement::new(vec![(q.rho, q.lo), (q.rho, q.hi)], style)),
+                barred().map(|q| PathElement::new(vec![(q.rho, q.lo), (q.rho, q.hi)], style)),
             )
             .map_err(drawing_failure)?;
         chart
-            .draw_series(overlay.points.iter().flat_map(|q| {
+            .draw_series(barred().flat_map(|q| {
                 [q.lo, q.hi]
                     .map(|y| PathElement::new(vec![(q.rho - cap, y), (q.rho + cap, y)], style))
             }))
             .map_err(drawing_failure)?;
-        chart
-            .draw_series(
-                overlay
-                    .points
-                    .iter()
-                    .map(|q| Circle::new((q.rho, q.value), 3, color.filled())),
-            )
-            .map_err(drawing_failure)?;
+        for q in &overlay.points {
+            for (radius, dot) in dot_styles(color, overlay.filled) {
+                chart
+                    .draw_series(std::iter::once(Circle::new((q.rho, q.value), radius, dot)))
+                    .map_err(drawing_failure)?;
+            }
+        }
     }
     Ok(())
 }
@@ -683,6 +742,7 @@ mod tests {
             }],
             calibration: Calibration::Linear,
             units,
+            notes: Vec::new(),
         }
     }
 
@@ -809,6 +869,7 @@ mod tests {
             label: "reference lattice, 95% CI".into(),
             panel: PanelKind::Flow,
             color: GRAY_LINE,
+            filled: true,
             points: vec![
                 OverlayPoint {
                     rho: 0.25,
