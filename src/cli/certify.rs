@@ -7,7 +7,7 @@ use asep_oracle::certify::{
 use asep_oracle::units::RealWorldUnits;
 use std::path::PathBuf;
 
-/// Certify a simulator's flows: FILE is a CSV with a `flow` column (other columns are
+/// Certify a simulator's flows: --input is a CSV file with a `flow` column (other columns are
 /// ignored), one row per independent replica, each `flow = hops / (L T)`. The replica
 /// means are tested (Student t, two-sided, Holm-Bonferroni at --alpha) against the exact
 /// finite-ring flow; rules with zero variance (p = 1, except random-sequential and
@@ -19,16 +19,18 @@ use std::path::PathBuf;
 /// --p 0.75 --input flows.csv
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Update rule (any rule with exact finite-ring theory; shuffled for L <= 10).
+    /// Update rule: random-sequential, parallel, rule-184, backward-ordered,
+    /// forward-ordered, sublattice-parallel, backward-sweep, forward-sweep, shuffled
+    /// (only when L <= 10, the exact solver's limit).
     #[arg(long)]
     model: String,
-    /// Cells.
+    /// Number of cells L (even for sublattice-parallel).
     #[arg(long = "L")]
     l: u64,
-    /// Particles.
+    /// Number of particles N, 0 < N < L.
     #[arg(long = "N")]
     n: u64,
-    /// Hop probability in (0, 1], exact decimal or fraction.
+    /// Hop probability in (0, 1], an exact decimal or fraction (rule-184: 1 only).
     #[arg(long, default_value = "1", allow_hyphen_values = true)]
     p: String,
     /// Family-wise alpha in (0, 1).

@@ -18,14 +18,14 @@ use rug::{Float, Rational};
 /// Example: asep-oracle extrema --model parallel --p 0.9 --digits 40
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Update rule (random-sequential, parallel, rule-184, backward-ordered,
-    /// forward-ordered, sublattice-parallel).
+    /// Update rule: random-sequential, parallel, rule-184, backward-ordered,
+    /// forward-ordered, sublattice-parallel.
     #[arg(long)]
     model: String,
-    /// Hop probability in (0, 1], an exact decimal or fraction.
+    /// Hop probability in (0, 1], an exact decimal or fraction (rule-184: 1 only).
     #[arg(long, default_value = "1", allow_hyphen_values = true)]
     p: String,
-    /// Calibration: linear, identity or max.
+    /// Calibration: linear (f = 2 - rho, the paper's), identity, max (f = min(2, 1/rho)).
     #[arg(long, default_value = "linear")]
     calibration: String,
     /// Significant digits (1 to 1000); the working precision is at least 256 bits.

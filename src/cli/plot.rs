@@ -44,9 +44,15 @@ pub struct Args {
     #[arg(long, conflicts_with = "figure")]
     model: Option<String>,
     /// Hop probability in (0, 1], an exact decimal or fraction (rule-184: 1 only).
-    #[arg(long, default_value = "1", conflicts_with = "figure")]
+    #[arg(
+        long,
+        default_value = "1",
+        conflicts_with = "figure",
+        allow_hyphen_values = true
+    )]
     p: String,
-    /// Calibration of the solid curves: linear (f = 2 - rho, the paper's), identity, max.
+    /// Calibration of the solid curves: linear (f = 2 - rho, the paper's), identity, max
+    /// (f = min(2, 1/rho)).
     #[arg(long, default_value = "linear")]
     calibration: String,
     /// Axis units: model (density in [0, 1], per time step) or si (veh/km, veh/h, km/h).
@@ -64,7 +70,7 @@ pub struct Args {
     /// Overlay reference-lattice points with confidence intervals.
     #[arg(long)]
     simulate: bool,
-    /// Ring size for --simulate (even for sublattice-parallel).
+    /// Number of cells L of the rings of --simulate (even for sublattice-parallel).
     #[arg(long = "L", default_value_t = 200, requires = "simulate")]
     l: u64,
     /// Independent replicas per ring for --simulate (at least 10).
@@ -73,7 +79,8 @@ pub struct Args {
     /// Counted time steps per replica for --simulate.
     #[arg(long, default_value_t = 2000, requires = "simulate")]
     steps: u64,
-    /// Master seed for --simulate.
+    /// Master seed for --simulate: replica i of every ring gets the seed that
+    /// `simulate --seed S` gives its replica i.
     #[arg(long, default_value_t = 1, requires = "simulate")]
     seed: u64,
 }

@@ -36,7 +36,7 @@ pub struct Args {
     #[arg(long = "N")]
     n: u64,
     /// Hop probability in (0, 1], an exact decimal or fraction (rule-184: 1 only).
-    #[arg(long, default_value = "1")]
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
     p: String,
     /// Significant digits of flow_decimal, flow_limit and difference (1 to 1000).
     #[arg(long, default_value_t = 17)]

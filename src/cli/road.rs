@@ -21,26 +21,28 @@ use asep_oracle::units::RealWorldUnits;
 /// Example: asep-oracle road --length 993 --vehicles 1 --model parallel --p 0.9
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Road (circuit) length l in metres.
-    #[arg(long)]
+    /// Road (circuit) length l in metres (also spelt --road-length, as in certify).
+    #[arg(long, visible_alias = "road-length", allow_hyphen_values = true)]
     length: f64,
     /// Number of vehicles nu.
     #[arg(long)]
     vehicles: u64,
     /// Vehicle length c in metres.
-    #[arg(long, default_value_t = 7.5)]
+    #[arg(long, default_value_t = 7.5, allow_hyphen_values = true)]
     vehicle_length: f64,
     /// Time step dt in seconds.
-    #[arg(long, default_value_t = 1.0)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     time_step: f64,
-    /// Calibration: linear (f = 2 - rho), identity, max.
+    /// Calibration: linear (f = 2 - rho, the paper's), identity, max (f = min(2, 1/rho)).
     #[arg(long, default_value = "linear")]
     calibration: String,
-    /// Update rule for the flow columns (any ring rule; shuffled only when L <= 10).
+    /// Update rule for the flow columns: random-sequential, parallel, rule-184,
+    /// backward-ordered, forward-ordered, sublattice-parallel, backward-sweep,
+    /// forward-sweep, shuffled (only when L <= 10).
     #[arg(long, default_value = "parallel")]
     model: String,
-    /// Hop probability in (0, 1], exact decimal or fraction.
-    #[arg(long, default_value = "1")]
+    /// Hop probability in (0, 1], an exact decimal or fraction (rule-184: 1 only).
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
     p: String,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Csv)]

@@ -34,8 +34,9 @@ pub struct Args {
     /// Number of particles N, 0 <= N <= L.
     #[arg(long = "N")]
     n: u64,
-    /// Hop probability in (0, 1] (rule-184: 1 only).
-    #[arg(long, default_value = "1")]
+    /// Hop probability in (0, 1], an exact decimal or fraction (rule-184: 1 only); the
+    /// coin uses the f64 nearest to it.
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
     p: String,
     /// Time steps measured per replica (at least 1).
     #[arg(long)]
@@ -43,7 +44,7 @@ pub struct Args {
     /// Number of independent replicas (at least 1).
     #[arg(long, default_value_t = 10)]
     replicas: u64,
-    /// Master seed.
+    /// Master seed S (replica i's seed is derived from S and i, see above).
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Steps run and discarded before measuring (default: 0 from an exact stationary
