@@ -1,7 +1,9 @@
 //! `simulate`: independent replicas of the reference lattice, one row per replica.
 
 use super::{Failure, Format, Table};
-use asep_oracle::lattice::{default_burn_in, replica_seed, run_replica, Coin, Ring, MAX_CELLS};
+use asep_oracle::lattice::{
+    default_burn_in, replica_seed, run_replica_observed, Coin, Ring, MAX_CELLS,
+};
 use asep_oracle::models::RingRule;
 use asep_oracle::proved::nearest_f64;
 use asep_oracle::ring;
@@ -32,8 +34,9 @@ pub struct Args {
     /// Number of particles N, 0 <= N <= L.
     #[arg(long = "N")]
     n: u64,
-    /// Hop probability in (0, 1] (rule-184: 1 only).
-    #[arg(long, default_value = "1")]
+    /// Hop probability in (0, 1], an exact decimal or fraction (rule-184: 1 only); the
+    /// coin uses the f64 nearest to it.
+    #[arg(long, default_value = "1", allow_hyphen_values = true)]
     p: String,
     /// Time steps measured per replica (at least 1).
     #[arg(long)]
@@ -41,7 +44,7 @@ pub struct Args {
     /// Number of independent replicas (at least 1).
     #[arg(long, default_value_t = 10)]
     replicas: u64,
-    /// Master seed.
+    /// Master seed S (replica i's seed is derived from S and i, see above).
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Steps run and discarded before measuring (default: 0 from an exact stationary
@@ -94,11 +97,34 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let burn_in = args.burn_in.unwrap_or(default_burn_in(rule, l, n));
     let mut table = Table::new(&["replica", "seed", "steps", "hops", "flow"]);
     let mut ring = Ring::empty(l)?;
+    // Progress in time steps (burn-in included) over all replicas, so that one long
+    // replica shows progress too; the position is updated every PROGRESS_CHUNK steps.
+    const PROGRESS_CHUNK: u64 = 1024;
+    let per_replica = burn_in.saturating_add(args.steps);
+    let bar = super::progress::bar(
+        per_replica.saturating_mul(args.replicas),
+        "steps",
+        "simulate",
+    );
     for i in 0..args.replicas {
         let seed = replica_seed(args.seed, i);
-        let hops = run_replica(
-            rule, &mut ring, n as usize, &coin, args.steps, burn_in, seed,
+        bar.set_message(format!("replica {}/{}", i + 1, args.replicas));
+        let base = per_replica.saturating_mul(i);
+        let hops = run_replica_observed(
+            rule,
+            &mut ring,
+            n as usize,
+            &coin,
+            args.steps,
+            burn_in,
+            seed,
+            |k| {
+                if k % PROGRESS_CHUNK == 0 {
+                    bar.set_position(base.saturating_add(k));
+                }
+            },
         );
+        bar.set_position(base.saturating_add(per_replica));
         let flow = nearest_f64(&Rational::from((
             rug::Integer::from(hops),
             rug::Integer::from(l) * args.steps,
@@ -111,5 +137,6 @@ pub fn run(args: Args) -> Result<(), Failure> {
             super::output::shortest(flow),
         ]);
     }
+    bar.finish_and_clear();
     table.print(args.format)
 }
