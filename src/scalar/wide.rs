@@ -1,10 +1,13 @@
 //! [`Wide`]: a double-double with a separate binary exponent.
 //!
-//! A value is `(hi + lo) * 2^e` with `hi = fl(hi + lo)` and `0.5 <= |hi| < 1` (or
-//! `hi` zero, infinite or NaN, with `e = 0`). The pair `(hi, lo)` carries about 106
+//! A value is `(hi + lo) * 2^e` with `hi = fl(hi + lo)` and `2^-300 <= |hi| <= 2^300`
+//! (or `hi` zero, infinite or NaN, with `e = 0`). The pair `(hi, lo)` carries about 106
 //! bits and the exponent is an `i32`, so nothing underflows or overflows inside a
 //! formula: this is the "rescale there" of DESIGN.md section 3, since a plain
-//! double-double is not error-free near underflow. The arithmetic is the classic
+//! double-double is not error-free near underflow. The mantissa is rescaled (to
+//! `0.5 <= |hi| < 1`) only when it leaves `[2^-300, 2^300]`: inside that range every
+//! product, quotient and error term of two mantissas stays a normal `f64`, and the
+//! common case (inputs and results of moderate size) runs as a plain double-double. The arithmetic is the classic
 //! error-free transformations (Knuth's TwoSum, `fma`-based TwoProd; Dekker 1971,
 //! Hida-Li-Bailey 2001), each operation accurate to a few units of 2^-104.
 
@@ -14,7 +17,7 @@ use core::ops::{Add, Div, Mul, Neg, Sub};
 
 /// Scaled double-double: `(hi + lo) * 2^e`, about 106 significant bits, unbounded
 /// exponent range. The working type of the shipped `f32`/`f64` formulas.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug)]
 pub struct Wide {
     hi: f64,
     lo: f64,
@@ -98,6 +101,27 @@ fn exponent(x: f64) -> i32 {
     ((x.to_bits() >> 52) & 0x7ff) as i32 - 1022
 }
 
+/// `x 2^-exponent(x)`, in `[0.5, 1)` in magnitude, exactly (two factors: the exponent
+/// reaches 1024 for `f64::MAX`).
+#[inline]
+fn mantissa(x: f64) -> f64 {
+    let k = exponent(x);
+    x * pow2(-k / 2) * pow2(-k - (-k / 2))
+}
+
+/// `x 2^k` for any normal or zero `x` and any `k`, rounded once at the end.
+#[inline]
+fn ldexp_any(x: f64, k: i32) -> f64 {
+    if k == 0 || x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    ldexp(mantissa(x), exponent(x) + k)
+}
+
+/// Mantissas inside `[SAFE_LO, SAFE_HI]` are not rescaled.
+const SAFE_LO: f64 = f64::from_bits(((1023 - 300) as u64) << 52); // 2^-300
+const SAFE_HI: f64 = f64::from_bits(((1023 + 300) as u64) << 52); // 2^300
+
 impl Wide {
     fn special(x: f64) -> Wide {
         Wide {
@@ -112,6 +136,9 @@ impl Wide {
         let (hi, lo) = quick_two_sum(hi, lo);
         if hi == 0.0 || !hi.is_finite() {
             return Wide::special(hi);
+        }
+        if (SAFE_LO..=SAFE_HI).contains(&hi.abs()) {
+            return Wide { hi, lo, e };
         }
         let k = exponent(hi);
         // 2^-k in two exact factors: k reaches 1024 for f64::MAX.
@@ -143,12 +170,12 @@ impl Wide {
         // hi = fl(hi + lo), so hi * 2^e is the correctly rounded value in the normal
         // range; in the subnormal range the extra rounding adds at most |lo| 2^e,
         // which is below half the subnormal spacing.
-        ldexp(self.hi, self.e)
+        ldexp_any(self.hi, self.e)
     }
 
-    /// The exponent-free pair of a finite non-zero value scaled by `2^-shift`.
-    fn shifted(&self, shift: i32) -> (f64, f64) {
-        (ldexp(self.hi, -shift), ldexp(self.lo, -shift))
+    /// The binary exponent of the value (of `hi 2^e`), for a finite non-zero value.
+    fn scale(&self) -> i32 {
+        exponent(self.hi) + self.e
     }
 
     fn is_special(&self) -> bool {
@@ -165,13 +192,24 @@ impl Wide {
         if !a.hi.is_finite() || !b.hi.is_finite() {
             return Wide::special(a.hi + b.hi);
         }
-        let (x, y) = if a.e >= b.e { (a, b) } else { (b, a) };
-        let d = x.e - y.e;
-        if d > 220 {
-            // |y| < 2^-219 |x|: far below the 2^-106 resolution of x.
-            return x;
-        }
-        let (yh, yl) = y.shifted(d);
+        let (x, yh, yl) = if a.e == b.e {
+            // The common case: one exponent frame, a plain double-double sum (TwoSum is
+            // exact whatever the order of magnitude of the parts).
+            (a, b.hi, b.lo)
+        } else {
+            let (x, y) = if a.scale() >= b.scale() {
+                (a, b)
+            } else {
+                (b, a)
+            };
+            if x.scale() - y.scale() > 220 {
+                // |y| < 2^-219 |x|: far below the 2^-106 resolution of x.
+                return x;
+            }
+            // y in the exponent frame of x: at least 2^-521 there, so still normal.
+            let d = y.e - x.e;
+            (x, ldexp_any(y.hi, d), ldexp_any(y.lo, d))
+        };
         let (s, e1) = two_sum(x.hi, yh);
         let (t, f) = two_sum(x.lo, yl);
         let (s, e2) = quick_two_sum(s, e1 + t);
@@ -244,6 +282,13 @@ fn sub_pair(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
     let (t, f) = two_sum(a.1, -b.1);
     let (s, e) = quick_two_sum(s, e + t);
     quick_two_sum(s, e + f)
+}
+
+impl PartialEq for Wide {
+    /// Equal values (the representation of a value is not unique).
+    fn eq(&self, other: &Wide) -> bool {
+        self.cmp_real(other) == Some(Ordering::Equal)
+    }
 }
 
 impl Add for Wide {
