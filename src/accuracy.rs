@@ -430,7 +430,7 @@ impl Accumulator {
         } else {
             self.nonfinite += 1;
         }
-        if self.worst.map_or(true, |w| s.ulp > w.ulp) {
+        if self.worst.is_none_or(|w| s.ulp > w.ulp) {
             self.worst = Some(s);
         }
         if tolerance.is_some_and(|t| s.ulp.is_nan() || s.ulp > t) {
@@ -514,7 +514,7 @@ impl Accumulator {
         self.max_finite = self.max_finite.max(other.max_finite);
         self.squares.merge(other.squares);
         if let Some(w) = other.worst {
-            if self.worst.map_or(true, |s| w.ulp > s.ulp) {
+            if self.worst.is_none_or(|s| w.ulp > s.ulp) {
                 self.worst = Some(w);
             }
         }

@@ -96,7 +96,7 @@ pub fn chi_square_test<K: Ord + Clone>(
 ) -> ChiSquare<K> {
     if let Some((k, &count)) = observed
         .iter()
-        .find(|(k, &c)| c > 0 && expected.get(*k).map_or(true, |&q| q <= 0.0))
+        .find(|(k, &c)| c > 0 && expected.get(*k).is_none_or(|&q| q <= 0.0))
     {
         return ChiSquare {
             statistic: f64::INFINITY,
@@ -150,10 +150,7 @@ pub fn chi_square_test<K: Ord + Clone>(
     for (cell, o, e) in cells.iter() {
         let contribution = (o - e) * (o - e) / e;
         statistic += contribution;
-        if worst
-            .as_ref()
-            .map_or(true, |w| contribution > w.contribution)
-        {
+        if worst.as_ref().is_none_or(|w| contribution > w.contribution) {
             worst = Some(WorstCell {
                 cell: cell.clone(),
                 observed: *o,

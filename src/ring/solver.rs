@@ -225,7 +225,7 @@ fn is_prime_u32(n: u64) -> bool {
         return false;
     }
     for sp in [2u64, 3, 5, 7, 11, 13, 61] {
-        if n % sp == 0 {
+        if n.is_multiple_of(sp) {
             return n == sp;
         }
     }
