@@ -12,7 +12,7 @@
 //! Run: `cargo bench --bench formulas` (about half a minute); read `docs/benchmarks.md`.
 
 use asep_oracle::accuracy::{correctly_rounded, evaluate, reference, Form, Formula};
-use asep_oracle::proved::{prove, prove_many, QuantityAt};
+use asep_oracle::proved::{prove, prove_decimal, prove_many, prove_many_decimals, QuantityAt};
 use asep_oracle::scalar::{Interval, Mpfr};
 use asep_oracle::{Calibration, Model, Quantity};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -170,6 +170,19 @@ fn proved_table(c: &mut Criterion) {
     assert_eq!(many[6].decimal, check.decimal);
     group.bench_function("parallel_p0.9_101x5_40digits_all_cores", |b| {
         b.iter(|| black_box(prove_many(black_box(&cells), 40).expect("proved")))
+    });
+    // What `table` runs: the decimals only (same strings, checked).
+    let decimals = prove_many_decimals(&cells, 40).expect("proved");
+    assert!(decimals.iter().zip(&many).all(|(d, p)| *d == p.decimal));
+    group.bench_function("parallel_p0.9_101x5_40digits_decimals_all_cores", |b| {
+        b.iter(|| black_box(prove_many_decimals(black_box(&cells), 40).expect("proved")))
+    });
+    group.bench_function("parallel_p0.9_101x5_40digits_decimals_one_thread", |b| {
+        b.iter(|| {
+            for cell in &cells {
+                black_box(prove_decimal(black_box(cell), 40).expect("proved"));
+            }
+        })
     });
     group.finish();
 }

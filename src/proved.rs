@@ -107,30 +107,10 @@ fn digits_of(x: &Float, digits: usize) -> Option<(bool, String, i32)> {
 /// undefined (0/0) or not decided by [`MAX_BITS`].
 pub fn prove<F: Formula>(formula: &F, digits: usize) -> Result<Proved, Error> {
     check_digits(digits)?;
-    match formula.eval(&|q: &Rational| Exact::new(q.clone())) {
-        Exact::Rational(q) => return Ok(from_exact_rational(q, digits)),
-        Exact::Infinite(positive) => {
-            return Ok(Proved {
-                decimal: if positive { "inf" } else { "-inf" }.into(),
-                nearest_f64: if positive {
-                    f64::INFINITY
-                } else {
-                    f64::NEG_INFINITY
-                },
-                exact: true,
-                rational: None,
-                bits: 0,
-            })
-        }
-        Exact::Undefined => {
-            return Err(Error::Unsupported {
-                reason: "the value is undefined (0/0) at these inputs".into(),
-            })
-        }
-        Exact::Irrational => {}
+    if let Some(exact) = prove_exactly(formula, digits)? {
+        return Ok(exact);
     }
-    let mut bits = ((digits as f64) * core::f64::consts::LOG2_10) as u32 + 32;
-    bits = bits.max(64);
+    let mut bits = start_bits(digits);
     while bits <= MAX_BITS {
         let iv = formula.eval(&|q: &Rational| Interval::from_rational(bits, q));
         if iv.is_valid() {
@@ -153,25 +133,79 @@ pub fn prove<F: Formula>(formula: &F, digits: usize) -> Result<Proved, Error> {
     })
 }
 
-/// Proves every formula of `formulas` (see [`prove`]), on all available cores, in order.
+/// The exact evaluation of `formula`: `Some` when its value is rational or infinite,
+/// `None` when it is irrational.
+fn prove_exactly<F: Formula>(formula: &F, digits: usize) -> Result<Option<Proved>, Error> {
+    match formula.eval(&|q: &Rational| Exact::new(q.clone())) {
+        Exact::Rational(q) => Ok(Some(from_exact_rational(q, digits))),
+        Exact::Infinite(positive) => Ok(Some(Proved {
+            decimal: if positive { "inf" } else { "-inf" }.into(),
+            nearest_f64: if positive {
+                f64::INFINITY
+            } else {
+                f64::NEG_INFINITY
+            },
+            exact: true,
+            rational: None,
+            bits: 0,
+        })),
+        Exact::Undefined => Err(Error::Unsupported {
+            reason: "the value is undefined (0/0) at these inputs".into(),
+        }),
+        Exact::Irrational => Ok(None),
+    }
+}
+
+/// The first precision of the Ziv loop for `digits` digits.
+fn start_bits(digits: usize) -> u32 {
+    (((digits as f64) * core::f64::consts::LOG2_10) as u32 + 32).max(64)
+}
+
+/// The decimal of [`prove`] alone, without the exactness flag, the `f64` or the
+/// rational: the same string, found faster. One enclosure at the starting precision is
+/// enough when both ends round to the same digits and the last digit is not 0 (an exact
+/// value that terminates within `digits` digits would print with fewer digits, and one
+/// with exactly `digits` digits prints the same either way); otherwise the exact
+/// evaluation decides, and only an irrational value that one enclosure did not settle
+/// goes on to [`prove`]'s Ziv loop.
 ///
 /// # Errors
-/// The first error of any formula.
-pub fn prove_many<F: Formula + Sync>(formulas: &[F], digits: usize) -> Result<Vec<Proved>, Error> {
+/// As [`prove`].
+pub fn prove_decimal<F: Formula>(formula: &F, digits: usize) -> Result<String, Error> {
+    check_digits(digits)?;
+    let iv = formula.eval(&|q: &Rational| Interval::from_rational(start_bits(digits), q));
+    if iv.is_valid() {
+        if let Some((neg, s, exp)) = digits_of(iv.lo(), digits) {
+            if !s.ends_with('0')
+                && digits_of(iv.hi(), digits).as_ref() == Some(&(neg, s.clone(), exp))
+            {
+                return Ok(decimal_from_digits(neg, &s, exp as i64));
+            }
+        }
+    }
+    prove(formula, digits).map(|p| p.decimal)
+}
+
+/// `f` over `items` on all available cores, in order; the first error wins.
+fn parallel_map<F: Sync, T: Send>(
+    items: &[F],
+    f: impl Fn(&F) -> Result<T, Error> + Sync,
+) -> Result<Vec<T>, Error> {
     let workers = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(1)
-        .min(formulas.len().max(1));
+        .min(items.len().max(1));
     if workers <= 1 {
-        return formulas.iter().map(|f| prove(f, digits)).collect();
+        return items.iter().map(&f).collect();
     }
-    let chunk = formulas.len().div_ceil(workers);
+    let chunk = items.len().div_ceil(workers);
+    let f = &f;
     std::thread::scope(|s| {
-        let handles: Vec<_> = formulas
+        let handles: Vec<_> = items
             .chunks(chunk)
-            .map(|part| s.spawn(move || part.iter().map(|f| prove(f, digits)).collect::<Vec<_>>()))
+            .map(|part| s.spawn(move || part.iter().map(f).collect::<Vec<_>>()))
             .collect();
-        let mut out = Vec::with_capacity(formulas.len());
+        let mut out = Vec::with_capacity(items.len());
         for h in handles {
             for v in h.join().expect("a proving thread panicked") {
                 out.push(v?);
@@ -179,6 +213,25 @@ pub fn prove_many<F: Formula + Sync>(formulas: &[F], digits: usize) -> Result<Ve
         }
         Ok(out)
     })
+}
+
+/// Proves every formula of `formulas` (see [`prove`]), on all available cores, in order.
+///
+/// # Errors
+/// The first error of any formula.
+pub fn prove_many<F: Formula + Sync>(formulas: &[F], digits: usize) -> Result<Vec<Proved>, Error> {
+    parallel_map(formulas, |f| prove(f, digits))
+}
+
+/// [`prove_decimal`] of every formula, on all available cores, in order.
+///
+/// # Errors
+/// The first error of any formula.
+pub fn prove_many_decimals<F: Formula + Sync>(
+    formulas: &[F],
+    digits: usize,
+) -> Result<Vec<String>, Error> {
+    parallel_map(formulas, |f| prove_decimal(f, digits))
 }
 
 /// One cell of a flow table: a [`Quantity`] of a model and calibration at exact

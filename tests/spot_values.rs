@@ -241,3 +241,50 @@ fn one_generic_formula_agrees_in_every_type() {
         }
     }
 }
+
+#[test]
+fn the_fast_decimal_path_prints_what_prove_prints() {
+    // prove_decimal skips the exact evaluation when one enclosure settles the digits; it
+    // must give the very string of prove, exact values and ties included.
+    use asep_oracle::proved::{prove_decimal, QuantityAt};
+    let rhos = [
+        "0",
+        "1",
+        "1/2",
+        "0.25",
+        "0.1",
+        "1/3",
+        "0.29289321881345247559915563789515096071516406231153",
+        "1e-30",
+        "0.999",
+    ];
+    let ps = ["1", "0.5", "0.9", "3/4", "1e-9"];
+    let mut checked = 0;
+    for &model in Model::ALL {
+        for p in ps {
+            if model == Model::Rule184 && p != "1" {
+                continue;
+            }
+            for rho in rhos {
+                for quantity in Quantity::TABLE {
+                    let cell = QuantityAt {
+                        quantity,
+                        model,
+                        calibration: Calibration::Linear,
+                        rho: asep_oracle::parse::parse_exact("rho", rho).unwrap(),
+                        p: asep_oracle::parse::parse_exact("p", p).unwrap(),
+                    };
+                    for digits in [2, 3, 17, 40] {
+                        assert_eq!(
+                            prove_decimal(&cell, digits).unwrap(),
+                            prove(&cell, digits).unwrap().decimal,
+                            "{model} p={p} rho={rho} {quantity:?} digits={digits}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(checked, 26 * 9 * 5 * 4);
+}
