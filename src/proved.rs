@@ -110,21 +110,42 @@ pub fn prove<F: Formula>(formula: &F, digits: usize) -> Result<Proved, Error> {
     if let Some(exact) = prove_exactly(formula, digits)? {
         return Ok(exact);
     }
-    let mut bits = start_bits(digits);
-    while bits <= MAX_BITS {
+    ziv(digits, start_bits(digits), |bits| {
         let iv = formula.eval(&|q: &Rational| Interval::from_rational(bits, q));
         if iv.is_valid() {
-            let (lo, hi) = (digits_of(iv.lo(), digits), digits_of(iv.hi(), digits));
-            let (flo, fhi) = (iv.lo().to_f64(), iv.hi().to_f64());
-            if let (Some((neg, s, exp)), true) = (lo.clone(), lo == hi && flo == fhi) {
-                return Ok(Proved {
-                    decimal: decimal_from_digits(neg, &s, exp as i64),
-                    nearest_f64: flo,
-                    exact: false,
-                    rational: None,
-                    bits,
-                });
-            }
+            (iv.lo().clone(), iv.hi().clone())
+        } else {
+            let nan = Float::with_val(bits, rug::float::Special::Nan);
+            (nan.clone(), nan)
+        }
+    })
+}
+
+/// Ziv's strategy over any enclosure: `enclose(bits)` must return `[lo, hi]` containing
+/// the value (NaN ends for "not decided"); the precision doubles from `start_bits` until
+/// both ends round to the same `digits` significant digits and the same `f64`. The value
+/// must not be exactly 0 or a rounding boundary (catch those exactly first).
+///
+/// # Errors
+/// [`Error::Unsupported`] when not decided by [`MAX_BITS`].
+pub fn ziv(
+    digits: usize,
+    start_bits: u32,
+    mut enclose: impl FnMut(u32) -> (Float, Float),
+) -> Result<Proved, Error> {
+    let mut bits = start_bits.max(64);
+    while bits <= MAX_BITS {
+        let (lo, hi) = enclose(bits);
+        let (dlo, dhi) = (digits_of(&lo, digits), digits_of(&hi, digits));
+        let (flo, fhi) = (lo.to_f64(), hi.to_f64());
+        if let (Some((neg, s, exp)), true) = (dlo.clone(), dlo == dhi && flo == fhi) {
+            return Ok(Proved {
+                decimal: decimal_from_digits(neg, &s, exp as i64),
+                nearest_f64: flo,
+                exact: false,
+                rational: None,
+                bits,
+            });
         }
         bits *= 2;
     }

@@ -144,7 +144,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
                 }
                 None => {
                     let flow = rule.finite_flow(l, n, &p).expect("closed-form rule");
-                    ring::ziv_digits(digits, ring::start_bits(digits, l) + 32, |bits| {
+                    asep_oracle::proved::ziv(digits, ring::start_bits(digits, l) + 32, |bits| {
                         let (lo, hi) = flow.enclose(bits);
                         let d = Density::of(&Interval::from_rational(bits, &rho));
                         let lim = model.flow(&d, &Interval::from_rational(bits, &p));
@@ -159,6 +159,7 @@ pub fn run(args: Args) -> Result<(), Failure> {
                                 .0;
                         (diff_lo, diff_hi)
                     })?
+                    .decimal
                 }
             };
             (limit, difference)

@@ -19,7 +19,6 @@ pub mod series;
 pub mod solver;
 
 use crate::error::Error;
-use crate::format::decimal_from_digits;
 use crate::models::RingRule;
 use rug::float::Round;
 use rug::{Float, Rational};
@@ -149,41 +148,6 @@ fn check_decimal(rule: RingRule, l: u64, n: u64, p: &Rational) -> Result<(), Err
     Ok(())
 }
 
-/// `digits` significant digits of `x`, or `None` when `x` is not a finite non-zero number.
-fn round_to_digits(x: &Float, digits: usize) -> Option<(bool, String, i32)> {
-    let (neg, s, exp) = x.to_sign_string_exp_round(10, Some(digits), Round::Nearest);
-    exp.map(|e| (neg, s, e))
-}
-
-/// Proved digits from enclosures at rising precision (Ziv): `enclose(bits)` must
-/// contain the value; the digits are returned once both ends round to the same
-/// `digits` significant digits. A value that is exactly 0 must be caught by the caller.
-///
-/// # Errors
-/// [`Error::Unsupported`] when not decided at `crate::proved::MAX_BITS`.
-pub fn ziv_digits(
-    digits: usize,
-    start_bits: u32,
-    mut enclose: impl FnMut(u32) -> (Float, Float),
-) -> Result<String, Error> {
-    let mut bits = start_bits.max(64);
-    while bits <= crate::proved::MAX_BITS {
-        let (lo, hi) = enclose(bits);
-        if let (Some(a), Some(b)) = (round_to_digits(&lo, digits), round_to_digits(&hi, digits)) {
-            if a == b {
-                return Ok(decimal_from_digits(a.0, &a.1, a.2 as i64));
-            }
-        }
-        bits *= 2;
-    }
-    Err(Error::Unsupported {
-        reason: format!(
-            "the value was not decided at {} bits",
-            crate::proved::MAX_BITS
-        ),
-    })
-}
-
 /// The starting precision for `digits` proved digits of a sum of about `l` terms.
 pub fn start_bits(digits: usize, l: u64) -> u32 {
     (digits as f64 * core::f64::consts::LOG2_10) as u32 + 2 * (64 - l.leading_zeros()) + 24
@@ -194,7 +158,7 @@ pub fn start_bits(digits: usize, l: u64) -> u32 {
 /// `N = 0`, `N = L`.
 ///
 /// # Errors
-/// As [`flow_enclosure`] and [`ziv_digits`].
+/// As [`flow_enclosure`] and [`crate::proved::ziv`].
 pub fn flow_decimal(
     rule: RingRule,
     l: u64,
@@ -210,7 +174,8 @@ pub fn flow_decimal(
     let Some(flow) = rule.finite_flow(l, n, p) else {
         return Ok(None);
     };
-    ziv_digits(digits, start_bits(digits, l), |bits| flow.enclose(bits)).map(Some)
+    crate::proved::ziv(digits, start_bits(digits, l), |bits| flow.enclose(bits))
+        .map(|v| Some(v.decimal))
 }
 
 /// One outcome of a one-step kernel: the next configuration, the hops made, and the
