@@ -552,26 +552,6 @@ const GRID_BUDGET: Budget = Budget {
     burn_in: None,
 };
 
-/// The budget of a grid point: [`GRID_BUDGET`], except for the site sweeps at p = 1.
-/// Their dynamics are deterministic but their hops per step vary with the configuration
-/// (mean `J L = L N / (L - 1)` for the backward sweep, `L (L - N) / (L - 1)` forward),
-/// and the hops of T steps of a replica take only one or two adjacent values: with
-/// `T = 4000` and `L = 32`, `N = 3`, all 16 replicas made 12387 hops against the exact
-/// mean 12387.1, so the t-test saw zero variance and a mean off target, and rejected (a
-/// t-test cannot judge data that discrete; `certify::Method` says so). With T a multiple
-/// of `L - 1`, `J L T` is an integer and the test is meaningful.
-fn grid_budget(pt: &RingPoint) -> Budget {
-    let sweep = matches!(pt.rule, RingRule::BackwardSweep | RingRule::ForwardSweep);
-    if sweep && pt.p == 1 {
-        Budget {
-            steps: GRID_BUDGET.steps.div_ceil(pt.l - 1) * (pt.l - 1),
-            ..GRID_BUDGET
-        }
-    } else {
-        GRID_BUDGET
-    }
-}
-
 /// The grid: every rule with a closed form at L in {10, 32, 64} (sublattice-parallel
 /// needs even L: {10, 32, 64} are), densities N/L in {0.1, 0.3, 0.5, 0.7, 0.9}
 /// (uncalibrated) and N = round(L rho f(rho)) for rho in {0.2, 1 - 1/sqrt(2), 0.45} with
@@ -646,11 +626,17 @@ fn the_reference_lattice_is_certified_over_the_grid() {
                             let flows = replica_flows(
                                 &mut ReferenceLattice,
                                 pt,
-                                &grid_budget(pt),
+                                &GRID_BUDGET,
                                 1000 + i as u64,
                             )
                             .unwrap();
                             let mut c = pt.checkpoint(flows).unwrap();
+                            // The site sweeps at p = 1 are deterministic but their hops
+                            // per step vary: every replica can make the same count, a
+                            // fraction of a hop from the exact mean (at L = 32, N = 3,
+                            // T = 4000: 12387 against 12387.1). Such data is judged at the
+                            // one-hop resolution (`Checkpoint::resolution`).
+                            c.resolution = Some(1.0 / (pt.l as f64 * GRID_BUDGET.steps as f64));
                             if let Some(road) = road {
                                 c.label.push_str(&format!(
                                     " (road {} m, {} vehicles)",

@@ -38,12 +38,12 @@ pub const POWER: f64 = 0.9;
 pub enum Method {
     /// Student's t on the replica means, Holm-Bonferroni across checkpoints.
     ///
-    /// It assumes replica means that vary continuously enough to estimate their spread.
-    /// When every replica is equal (standard error 0) and differs from the target, the
-    /// checkpoint is rejected: right for a wrong simulator, but data can be that discrete
-    /// for a correct one too (the site sweeps at `p = 1`, whose hops over `T` steps take
-    /// one or two adjacent values: choose `T` with `J L T` an integer, e.g. a multiple of
-    /// `L - 1`).
+    /// It assumes replica means that vary enough to estimate their spread. When every
+    /// replica is equal (standard error 0), as for the site sweeps at `p = 1` whose hops
+    /// over `T` steps take one or two adjacent values, the checkpoint is judged at the
+    /// one-hop resolution [`Checkpoint::resolution`] when that is known ([`certify`]
+    /// knows it; the CLI with `--steps`), and rejected when it differs from the target
+    /// otherwise.
     StudentT,
     /// Zero-variance dynamics: every replica must equal the target as an `f64`.
     ExactEquality,
@@ -70,6 +70,13 @@ pub struct Checkpoint {
     /// length, DESIGN.md 2.7) and the units, so that velocities are also reported in
     /// vehicle lengths per time step and km/h.
     pub real_world: Option<(f64, crate::units::RealWorldUnits)>,
+    /// The flow worth of one hop in one replica, `1 / (L T)`, when the counted steps `T`
+    /// are known. Replica flows are whole numbers of hops over `L T`: when every replica
+    /// reports the same count (zero sample variance, as the site sweeps at p = 1 can), the
+    /// t statistic is undefined and the sample cannot resolve the mean finer than one hop,
+    /// so such a checkpoint is certified when it lies within one hop of the exact flow and
+    /// rejected otherwise. Without it, identical replicas off the exact flow are rejected.
+    pub resolution: Option<f64>,
 }
 
 /// What a replica flow outside the physical range means.
@@ -465,18 +472,29 @@ fn evaluate_flow(c: &Checkpoint, bonferroni: f64) -> CheckpointResult {
             let (t, p_value) = if se > 0.0 {
                 let t = (mean - c.target) / se;
                 (t, (2.0 * dist.sf(t.abs())).min(1.0))
-            } else if mean == c.target {
+            } else if mean == c.target
+                || c.resolution
+                    .is_some_and(|one_hop| (mean - c.target).abs() < one_hop)
+            {
+                // Equal replicas on the exact flow, or within the one hop the sample
+                // cannot resolve (see `Checkpoint::resolution`).
                 (0.0, 1.0)
             } else {
-                // All replicas equal and off target: certainly wrong.
+                // All replicas equal and off target by a hop or more: wrong.
                 (f64::INFINITY.copysign(mean - c.target), 0.0)
             };
             let t_crit = dist.inverse_cdf(1.0 - bonferroni / 2.0);
             let t_power = dist.inverse_cdf(POWER);
-            let detect = if c.target != 0.0 {
-                (t_crit + t_power) * se / c.target.abs()
+            // With zero sample variance the run resolves the flow to one hop at best.
+            let smallest = ((t_crit + t_power) * se).max(if se > 0.0 {
+                0.0
             } else {
-                (t_crit + t_power) * se
+                c.resolution.unwrap_or(0.0)
+            });
+            let detect = if c.target != 0.0 {
+                smallest / c.target.abs()
+            } else {
+                smallest
             };
             CheckpointResult {
                 label: c.label.clone(),
@@ -657,6 +675,7 @@ mod ring_certification {
                 replicas,
                 velocity_scale: self.l as f64 / self.n as f64,
                 real_world: None,
+                resolution: None,
             })
         }
     }
@@ -819,6 +838,7 @@ mod ring_certification {
             let mut c = point.checkpoint(replica_flows(simulator, point, budget, master_seed)?)?;
             // A simulator that makes more hops than the rule allows is wrong, not bad input.
             c.out_of_range = RangePolicy::Reject;
+            c.resolution = Some(1.0 / (point.l as f64 * budget.steps as f64));
             checkpoints.push(c);
         }
         certify_checkpoints(&checkpoints, alpha)
@@ -886,6 +906,7 @@ mod tests {
             replicas,
             velocity_scale: 2.0,
             real_world: None,
+            resolution: None,
         }
     }
 
@@ -996,6 +1017,24 @@ mod tests {
             }
             proptest::prop_assert_eq!(read_replica_flows(text.as_bytes()).unwrap(), flows);
         }
+    }
+
+    #[test]
+    fn identical_replicas_are_judged_at_the_one_hop_resolution() {
+        // 16 replicas of T = 4000 steps on L = 32 all made 12387 hops, while the exact
+        // mean is 12387.1 hops (the case tests/certify.rs met for a site sweep at p = 1):
+        // within one hop, so certified when the resolution is known.
+        let (l, t) = (32.0, 4000.0);
+        let flow = 12387.0 / (l * t);
+        let mut c = cp("sweep", 12387.1 / (l * t), vec![flow; 16]);
+        assert!(!certify_checkpoints(&[c.clone()], 1e-6).unwrap().certified());
+        c.resolution = Some(1.0 / (l * t));
+        let cert = certify_checkpoints(&[c.clone()], 1e-6).unwrap();
+        assert!(cert.certified());
+        assert_eq!(cert.results[0].std_error, 0.0);
+        // Two hops off is a rejection.
+        c.target = 12389.0 / (l * t);
+        assert!(!certify_checkpoints(&[c], 1e-6).unwrap().certified());
     }
 
     #[test]

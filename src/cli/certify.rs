@@ -39,6 +39,11 @@ pub struct Args {
     /// CSV file of replica flows.
     #[arg(long)]
     input: PathBuf,
+    /// The counted steps T of every replica, when known: replicas that all report the
+    /// same flow (zero variance, as site sweeps at p = 1 can) are then judged at the
+    /// one-hop resolution 1/(L T) instead of being rejected.
+    #[arg(long)]
+    steps: Option<u64>,
     /// For a calibrated lattice of a real road: its length in metres (the realised cell
     /// size is length / L); velocities are then also reported in vehicle lengths per step
     /// and km/h.
@@ -64,6 +69,15 @@ pub fn run(args: Args) -> Result<(), Failure> {
     let flows = read_replica_flows(std::io::BufReader::new(file))
         .map_err(|e| Failure::BadInput(format!("{}: {e}", args.input.display())))?;
     let mut checkpoint = point.checkpoint(flows)?;
+    match args.steps {
+        Some(0) => {
+            return Err(Failure::BadInput(
+                "steps = 0: at least one step is needed".into(),
+            ))
+        }
+        Some(t) => checkpoint.resolution = Some(1.0 / (args.l as f64 * t as f64)),
+        None => {}
+    }
     if let Some(length) = args.road_length {
         let units = RealWorldUnits::new(args.vehicle_length, args.time_step)?;
         if !(length.is_finite() && length > 0.0) {
