@@ -16,7 +16,7 @@
 //! power at its Bonferroni level: `(t_{1 - a/2} + t_{0.9}) SE / |J|` with `a = alpha / m`
 //! and `n - 1` degrees of freedom (the usual power approximation for the one-sample t test).
 //!
-//! Beyond the mean, [`transition_test`] checks one time step of a simulator that can start
+//! Beyond the mean, `transition_test` (feature `mpfr`) checks one time step of a simulator that can start
 //! from a given configuration against the exact step law (chi-square).
 
 mod transition;
@@ -41,7 +41,7 @@ pub enum Method {
     /// It assumes replica means that vary enough to estimate their spread. When every
     /// replica is equal (standard error 0), as for the site sweeps at `p = 1` whose hops
     /// over `T` steps take one or two adjacent values, the checkpoint is judged at the
-    /// one-hop resolution [`Checkpoint::resolution`] when that is known ([`certify`]
+    /// one-hop resolution [`Checkpoint::resolution`] when that is known (`certify`
     /// knows it; the CLI with `--steps`), and rejected when it differs from the target
     /// otherwise.
     StudentT,
@@ -85,7 +85,7 @@ pub enum RangePolicy {
     /// Bad input ([`certify_checkpoints`] returns [`Error::Data`]): for flows read from a
     /// file, where it is most likely a units mistake (hops not divided by `L T`).
     BadInput,
-    /// A rejection of the checkpoint (p-value 0): for flows measured by [`certify`] from
+    /// A rejection of the checkpoint (p-value 0): for flows measured by `certify` from
     /// a simulator, which made more hops than the rule allows.
     Reject,
 }

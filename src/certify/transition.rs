@@ -87,7 +87,7 @@ pub struct ChiSquare<K> {
 /// *Categorical Data Analysis*, 3rd ed., section 1.5); the p-value is `sf(X^2)`. An
 /// observed outcome absent from `expected` (probability zero) gives p-value 0. With fewer
 /// than two cells there is nothing to test by chi-square and the p-value is 1 (the
-/// caller decides whether that is acceptable: [`super::transition_test`] refuses it).
+/// caller decides whether that is acceptable: `transition_test` refuses it).
 pub fn chi_square_test<K: Ord + Clone>(
     observed: &BTreeMap<K, u64>,
     expected: &BTreeMap<K, f64>,

@@ -92,7 +92,7 @@ pub fn backward_finite_flow(l: u64, n: u64, p: &Rational) -> FiniteFlow<'static>
 ///
 /// # Formula
 /// Stationary measure uniform; `J_B(L, N) = sum_{k=1}^{N} p^k C(L-k-1, N-k) / C(L, N)`
-/// ([`backward_finite_flow`]).
+/// (`backward_finite_flow`).
 ///
 /// Kernel and step: the clusters are independent; in a cluster of `m` particles the
 /// front `j` hop with probability `p^j (1-p)` for `j < m` and `p^m` for `j = m`.

@@ -60,7 +60,7 @@ use rug::Rational;
 ///
 /// # Formula
 /// Stationary measure uniform; `J_F(L, N) = J_B(L, L-N)`
-/// ([`super::backward_ordered::backward_finite_flow`]).
+/// (`super::backward_ordered::backward_finite_flow`).
 ///
 /// Kernel and step: each particle independently advances `d = min(G, gap)` cells,
 /// `gap` = empty cells ahead at the start of the step, `P(d >= k) = p^k` for
