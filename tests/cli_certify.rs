@@ -294,3 +294,47 @@ fn bad_input_exits_2_naming_the_problem() {
         assert!(stderr.contains(needle), "{args:?}: {stderr}");
     }
 }
+
+#[test]
+fn identical_replicas_are_judged_at_the_one_hop_resolution_with_steps() {
+    // A backward sweep at p = 1 on L = 32, N = 3: J L = L N / (L - 1) hops per step
+    // (DESIGN.md 2.4), so T = 4000 steps average 12387.1 hops; a correct simulator can
+    // report 12387 hops in every replica (tests/certify.rs met exactly that).
+    let (l, n, t) = (32u32, 3u32, 4000u32);
+    let hops = (f64::from(l) * f64::from(n) / f64::from(l - 1) * f64::from(t)).floor();
+    assert_eq!(hops, 12387.0);
+    let flow = hops / (f64::from(l) * f64::from(t));
+    let path = tmp("identical.csv");
+    let rows: String = (0..12).map(|_| format!("{flow:?}\n")).collect();
+    std::fs::write(&path, format!("flow\n{rows}")).unwrap();
+    let base = [
+        "certify",
+        "--model",
+        "backward-sweep",
+        "--L",
+        "32",
+        "--N",
+        "3",
+        "--p",
+        "1",
+        "--input",
+        path.to_str().unwrap(),
+    ];
+    // Without the step count the zero-variance sample off the exact flow is rejected...
+    let (code, _, err) = oracle(&base);
+    assert_eq!(code, 1, "{err}");
+    // ...with it, the sample is within one hop of the exact mean: certified.
+    let mut with_steps = base.to_vec();
+    with_steps.extend(["--steps", "4000"]);
+    let (code, _, err) = oracle(&with_steps);
+    assert_eq!(code, 0, "{err}");
+    // Three hops off is still rejected.
+    let bad = (hops - 3.0) / (f64::from(l) * f64::from(t));
+    let rows: String = (0..12).map(|_| format!("{bad:?}\n")).collect();
+    std::fs::write(&path, format!("flow\n{rows}")).unwrap();
+    let (code, _, err) = oracle(&with_steps);
+    assert_eq!(code, 1, "{err}");
+    let mut zero = base.to_vec();
+    zero.extend(["--steps", "0"]);
+    assert_eq!(oracle(&zero).0, 2);
+}
