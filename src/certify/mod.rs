@@ -435,36 +435,18 @@ fn evaluate_flow(c: &Checkpoint, bonferroni: f64) -> CheckpointResult {
     } else {
         (c.replicas[0], 0.0)
     };
-    let relative_error = if c.target != 0.0 {
-        (mean - c.target) / c.target.abs()
-    } else {
-        mean - c.target
+    // Relative to the exact flow (absolute when the exact flow is 0).
+    let relative = |x: f64| {
+        if c.target != 0.0 {
+            x / c.target.abs()
+        } else {
+            x
+        }
     };
-    match c.method {
+    let (t, p_value, threshold, ci, detectable_relative_bias) = match c.method {
         Method::ExactEquality => {
             let equal = c.replicas.iter().all(|&v| v == c.target);
-            CheckpointResult {
-                label: c.label.clone(),
-                method: c.method,
-                replicas: n,
-                target: c.target,
-                estimate: mean,
-                std_error: se,
-                relative_error,
-                t: 0.0,
-                p_value: if equal { 1.0 } else { 0.0 },
-                threshold: 0.0,
-                ci: (mean, mean),
-                detectable_relative_bias: 0.0,
-                verdict: if equal {
-                    Verdict::Certified
-                } else {
-                    Verdict::Rejected
-                },
-                outside_range: None,
-                velocity: (0.0, 0.0, (0.0, 0.0)),
-                velocity_real_world: None,
-            }
+            (0.0, if equal { 1.0 } else { 0.0 }, 0.0, (mean, mean), 0.0)
         }
         Method::StudentT => {
             let df = (n - 1) as f64;
@@ -491,30 +473,32 @@ fn evaluate_flow(c: &Checkpoint, bonferroni: f64) -> CheckpointResult {
             } else {
                 c.resolution.unwrap_or(0.0)
             });
-            let detect = if c.target != 0.0 {
-                smallest / c.target.abs()
-            } else {
-                smallest
-            };
-            CheckpointResult {
-                label: c.label.clone(),
-                method: c.method,
-                replicas: n,
-                target: c.target,
-                estimate: mean,
-                std_error: se,
-                relative_error,
-                t,
-                p_value,
-                threshold: bonferroni,
-                ci: (mean - t_crit * se, mean + t_crit * se),
-                detectable_relative_bias: detect,
-                verdict: Verdict::Certified,
-                outside_range: None,
-                velocity: (0.0, 0.0, (0.0, 0.0)),
-                velocity_real_world: None,
-            }
+            let ci = (mean - t_crit * se, mean + t_crit * se);
+            (t, p_value, bonferroni, ci, relative(smallest))
         }
+    };
+    CheckpointResult {
+        label: c.label.clone(),
+        method: c.method,
+        replicas: n,
+        target: c.target,
+        estimate: mean,
+        std_error: se,
+        relative_error: relative(mean - c.target),
+        t,
+        p_value,
+        threshold,
+        ci,
+        detectable_relative_bias,
+        // Holm's step-down over all checkpoints decides the t tests' verdicts.
+        verdict: if c.method == Method::ExactEquality && p_value == 0.0 {
+            Verdict::Rejected
+        } else {
+            Verdict::Certified
+        },
+        outside_range: None,
+        velocity: (0.0, 0.0, (0.0, 0.0)),
+        velocity_real_world: None,
     }
 }
 
