@@ -40,18 +40,8 @@ impl RingLaw for BackwardSweep {
         super::forward_sweep::sweep_kernel(l, config, p, (0..l).rev())
     }
     fn step<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64 {
-        let cells = &mut ring.cells;
-        let l = cells.len();
-        let mut hops = 0;
-        for i in (0..l).rev() {
-            let j = if i + 1 == l { 0 } else { i + 1 };
-            if cells[i] == 1 && cells[j] == 0 && coin.toss(rng) {
-                cells[i] = 0;
-                cells[j] = 1;
-                hops += 1;
-            }
-        }
-        hops
+        let l = ring.cells.len();
+        super::forward_sweep::sweep_step(ring, coin, rng, (0..l).rev())
     }
     fn sample<R: Rng + ?Sized>(ring: &mut Ring, n: usize, p: f64, rng: &mut R) -> bool {
         let l = ring.cells.len();

@@ -51,6 +51,28 @@ pub fn sweep_kernel(
     out.into_transitions()
 }
 
+/// One site sweep of the reference lattice visiting the cells in `order`, each update
+/// on the current configuration (shared by both sweeps); returns the hops.
+pub fn sweep_step<R: Rng + ?Sized>(
+    ring: &mut Ring,
+    coin: &Coin,
+    rng: &mut R,
+    order: impl Iterator<Item = usize>,
+) -> u64 {
+    let cells = &mut ring.cells;
+    let l = cells.len();
+    let mut hops = 0;
+    for i in order {
+        let j = if i + 1 == l { 0 } else { i + 1 };
+        if cells[i] == 1 && cells[j] == 0 && coin.toss(rng) {
+            cells[i] = 0;
+            cells[j] = 1;
+            hops += 1;
+        }
+    }
+    hops
+}
+
 /// Places `tau` (0 or 1) particles on cell 0 and the other `n - tau` uniformly on cells
 /// `1..L`.
 pub fn place_with_cell0<R: Rng + ?Sized>(ring: &mut Ring, n: usize, tau: bool, rng: &mut R) {
@@ -75,18 +97,8 @@ impl RingLaw for ForwardSweep {
         sweep_kernel(l, config, p, 0..l)
     }
     fn step<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mut R) -> u64 {
-        let cells = &mut ring.cells;
-        let l = cells.len();
-        let mut hops = 0;
-        for i in 0..l {
-            let j = if i + 1 == l { 0 } else { i + 1 };
-            if cells[i] == 1 && cells[j] == 0 && coin.toss(rng) {
-                cells[i] = 0;
-                cells[j] = 1;
-                hops += 1;
-            }
-        }
-        hops
+        let l = ring.cells.len();
+        sweep_step(ring, coin, rng, 0..l)
     }
     fn sample<R: Rng + ?Sized>(ring: &mut Ring, n: usize, p: f64, rng: &mut R) -> bool {
         let l = ring.cells.len();
