@@ -94,14 +94,12 @@ impl Calibration {
     /// # Errors
     /// [`Error::Unknown`] naming the bad name.
     pub fn from_name(name: &str) -> Result<Calibration, Error> {
-        Calibration::ALL
-            .into_iter()
-            .find(|c| c.cli_name() == name)
-            .ok_or_else(|| Error::Unknown {
-                what: "calibration".into(),
-                name: name.into(),
-                expected: "linear, identity, max".into(),
-            })
+        Error::find_by_name(
+            "calibration",
+            &Calibration::ALL,
+            name,
+            Calibration::cli_name,
+        )
     }
 
     /// The inverse map `rho_rw(rho_ca)`.

@@ -115,6 +115,27 @@ impl fmt::Display for Error {
 impl std::error::Error for Error {}
 
 impl Error {
+    /// The item of `all` whose CLI name is `name`, or [`Error::Unknown`] listing them.
+    pub(crate) fn find_by_name<T: Copy>(
+        what: &str,
+        all: &[T],
+        name: &str,
+        cli_name: impl Fn(T) -> &'static str,
+    ) -> Result<T, Error> {
+        all.iter()
+            .copied()
+            .find(|&x| cli_name(x) == name)
+            .ok_or_else(|| Error::Unknown {
+                what: what.into(),
+                name: name.into(),
+                expected: all
+                    .iter()
+                    .map(|&x| cli_name(x))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+            })
+    }
+
     pub(crate) fn out_of_range(what: &str, value: impl fmt::Display, range: &str) -> Error {
         Error::OutOfRange {
             what: what.to_string(),

@@ -220,19 +220,7 @@ impl RingRule {
     /// # Errors
     /// [`Error::Unknown`] naming the bad name and listing the good ones.
     pub fn from_name(name: &str) -> Result<RingRule, Error> {
-        RingRule::ALL
-            .iter()
-            .copied()
-            .find(|m| m.cli_name() == name)
-            .ok_or_else(|| Error::Unknown {
-                what: "model".into(),
-                name: name.into(),
-                expected: RingRule::ALL
-                    .iter()
-                    .map(|m| m.cli_name())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
+        Error::find_by_name("model", RingRule::ALL, name, RingRule::cli_name)
     }
 
     /// Checks an exact `p`: in (0, 1], and 1 for rule-184.
@@ -272,19 +260,7 @@ impl Model {
     /// # Errors
     /// [`Error::Unknown`] naming the bad name and listing the good ones.
     pub fn from_name(name: &str) -> Result<Model, Error> {
-        Model::ALL
-            .iter()
-            .copied()
-            .find(|m| m.cli_name() == name)
-            .ok_or_else(|| Error::Unknown {
-                what: "model".into(),
-                name: name.into(),
-                expected: Model::ALL
-                    .iter()
-                    .map(|m| m.cli_name())
-                    .collect::<Vec<_>>()
-                    .join(", "),
-            })
+        Error::find_by_name("model", Model::ALL, name, Model::cli_name)
     }
 
     /// `true` for the rules whose `J` is symmetric under `r <-> 1 - r`.
