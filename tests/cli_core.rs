@@ -5,19 +5,9 @@
 use asep_oracle::scalar::Mpfr;
 use asep_oracle::{Calibration, Model, Quantity};
 use rug::{Float, Rational};
-use std::process::Command;
 
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_asep-oracle"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
+mod common;
+use common::oracle;
 
 fn csv_rows(s: &str) -> Vec<Vec<String>> {
     let mut r = csv::Reader::from_reader(s.as_bytes());
@@ -52,7 +42,7 @@ fn table_prints_40_correct_digits_for_every_model() {
     let rhos = "1/3,0.29289321881345247559915563789515096071516406231153,0.001,0.5,0.75,0.999999";
     for &model in Model::ALL {
         let p = if model == Model::Rule184 { "1" } else { "0.9" };
-        let (code, out, err) = run(&[
+        let (code, out, err) = oracle(&[
             "table",
             "--model",
             model.cli_name(),
@@ -104,7 +94,7 @@ fn table_prints_40_correct_digits_for_every_model() {
 
 #[test]
 fn scalar_f64_and_f32_print_the_shipped_values() {
-    let (code, out, _) = run(&[
+    let (code, out, _) = oracle(&[
         "table",
         "--model",
         "parallel",
@@ -127,7 +117,7 @@ fn scalar_f64_and_f32_print_the_shipped_values() {
         q,
         asep_oracle::calibrated_flow(Model::Parallel, Calibration::Linear, 1e-300f64, 0.9).unwrap()
     );
-    let (code, out, _) = run(&[
+    let (code, out, _) = oracle(&[
         "table", "--model", "parallel", "--p", "0.9", "--rho", "0.3", "--scalar", "f32",
     ]);
     assert_eq!(code, 0);
@@ -141,8 +131,8 @@ fn scalar_f64_and_f32_print_the_shipped_values() {
 
 #[test]
 fn json_output_has_the_same_cells() {
-    let (_, csv_out, _) = run(&["table", "--model", "rule-184", "--points", "3"]);
-    let (code, json_out, _) = run(&[
+    let (_, csv_out, _) = oracle(&["table", "--model", "rule-184", "--points", "3"]);
+    let (code, json_out, _) = oracle(&[
         "table", "--model", "rule-184", "--points", "3", "--format", "json",
     ]);
     assert_eq!(code, 0);
@@ -155,7 +145,7 @@ fn json_output_has_the_same_cells() {
 
 #[test]
 fn extrema_reports_rho_star_and_the_unattained_supremum() {
-    let (code, out, _) = run(&[
+    let (code, out, _) = oracle(&[
         "extrema", "--model", "parallel", "--p", "0.9", "--digits", "50",
     ]);
     assert_eq!(code, 0);
@@ -166,7 +156,7 @@ fn extrema_reports_rho_star_and_the_unattained_supremum() {
         "0.29289321881345247559915563789515096071516406231153"
     );
     assert_eq!(rows[0][9], "true");
-    let (code, out, err) = run(&["extrema", "--model", "backward-ordered", "--p", "1"]);
+    let (code, out, err) = oracle(&["extrema", "--model", "backward-ordered", "--p", "1"]);
     assert_eq!(code, 0);
     let rows = csv_rows(&out);
     assert_eq!(rows[0][9], "false");
@@ -215,7 +205,7 @@ fn bad_input_exits_2_with_a_message_and_no_output() {
         (&["table"], "--model"),
     ];
     for (args, needle) in cases {
-        let (code, out, err) = run(args);
+        let (code, out, err) = oracle(args);
         assert_eq!(code, 2, "{args:?}: {err}");
         assert!(out.is_empty(), "{args:?} printed {out}");
         assert!(err.contains(needle), "{args:?}: {err:?} lacks {needle:?}");

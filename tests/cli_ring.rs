@@ -1,24 +1,13 @@
 //! The `ring` and `simulate` subcommands, through the binary.
 #![cfg(feature = "cli")]
 
-use std::process::Command;
-
-fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_asep-oracle"))
-        .args(args)
-        .output()
-        .expect("binary runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    )
-}
+mod common;
+use common::oracle;
 
 #[test]
 fn ring_prints_the_exact_fraction() {
     // DESIGN.md 2.4: parallel, L = 10, N = 5, p = 1/2 has J = 535/3340 = 107/668.
-    let (code, out, _) = run(&[
+    let (code, out, _) = oracle(&[
         "ring", "--model", "parallel", "--L", "10", "--N", "5", "--p", "1/2",
     ]);
     assert_eq!(code, 0);
@@ -56,7 +45,7 @@ fn ring_takes_every_rule() {
         "forward-sweep",
         "shuffled",
     ] {
-        let (code, out, err) = run(&[
+        let (code, out, err) = oracle(&[
             "ring", "--model", model, "--L", "6", "--N", "3", "--p", "2/5",
         ]);
         assert_eq!(code, 0, "{model}: {err}");
@@ -64,7 +53,7 @@ fn ring_takes_every_rule() {
     }
     // The sweep of DESIGN.md 2.4: backward sweep, L = 6, N = 3, p = 2/5 gives
     // p N (L-N) / ((L-1)(L - p N)) = (18/5) / (5 * 24/5) = 3/20.
-    let (_, out, _) = run(&[
+    let (_, out, _) = oracle(&[
         "ring",
         "--model",
         "backward-sweep",
@@ -191,7 +180,7 @@ fn bad_input_exits_2_with_nothing_on_stdout() {
             "L = 100000000000",
         ),
     ] {
-        let (code, out, err) = run(&args);
+        let (code, out, err) = oracle(&args);
         assert_eq!(code, 2, "{args:?}");
         assert!(out.is_empty(), "{args:?}: {out}");
         assert!(err.contains(needle), "{args:?}: {err}");
@@ -217,16 +206,16 @@ fn simulate_is_byte_identical_for_the_same_arguments() {
         "--seed",
         "7",
     ];
-    let (code, a, _) = run(&args);
+    let (code, a, _) = oracle(&args);
     assert_eq!(code, 0);
-    let (_, b, _) = run(&args);
+    let (_, b, _) = oracle(&args);
     assert_eq!(a, b);
     assert_eq!(a.lines().next(), Some("replica,seed,steps,hops,flow"));
     assert_eq!(a.lines().count(), 4);
     // Another seed gives another run.
     let mut other = args;
     other[14] = "8";
-    assert_ne!(run(&other).1, a);
+    assert_ne!(oracle(&other).1, a);
 }
 
 #[test]
@@ -235,7 +224,7 @@ fn simulate_shuffled_is_near_its_exact_flow() {
     // 88956909955/683522645136 = 0.1301454... A t-test on the 20 replica means at
     // |t| < 6 (two-sided false-alarm rate below 1e-4 for 19 degrees of freedom; fixed
     // seed, so deterministic).
-    let (code, out, _) = run(&[
+    let (code, out, _) = oracle(&[
         "simulate",
         "--model",
         "shuffled",
@@ -269,13 +258,13 @@ fn simulate_shuffled_is_near_its_exact_flow() {
 fn road_follows_design_2_7() {
     // l = 993 m, c = 7.5 m, nu = 1: L = 67 (plain rounding of 66.45 would give 66 and a
     // cell of 15.05 m > 2c); the one vehicle at p = 0.9 on 67 cells has J = 0.9 / 67.
-    let (code, out, _) = run(&["road", "--length", "993", "--vehicles", "1", "--p", "0.9"]);
+    let (code, out, _) = oracle(&["road", "--length", "993", "--vehicles", "1", "--p", "0.9"]);
     assert_eq!(code, 0);
     let row: Vec<&str> = out.lines().nth(1).unwrap().split(',').collect();
     assert_eq!(row[4], "67");
     assert_eq!(row[5], (993.0f64 / 67.0).to_string());
     assert_eq!(row[12], (0.9f64 / 67.0).to_string());
-    let (code, out, err) = run(&["road", "--length", "750", "--vehicles", "100"]);
+    let (code, out, err) = oracle(&["road", "--length", "750", "--vehicles", "100"]);
     assert_eq!((code, out.as_str()), (2, ""));
     assert!(err.contains("nu = 100"), "{err}");
 }
