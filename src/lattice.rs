@@ -117,28 +117,37 @@ pub struct Ring {
     particles: usize,
 }
 
+/// Checks that a ring of `l` cells can hold `n` particles: `L >= 1`, `N <= L` (every
+/// ring of the crate, simulated or exact).
+///
+/// # Errors
+/// [`Error::BadRing`] naming the values.
+pub fn check_ring_size(l: u64, n: u64) -> Result<(), Error> {
+    if l == 0 {
+        return Err(Error::BadRing {
+            reason: "L = 0: a ring needs at least one cell".into(),
+        });
+    }
+    if n > l {
+        return Err(Error::BadRing {
+            reason: format!("N = {n} particles do not fit on L = {l} cells"),
+        });
+    }
+    Ok(())
+}
+
 impl Ring {
     /// Checks `0 <= N <= L`, `1 <= L <= MAX_CELLS`.
     ///
     /// # Errors
     /// [`Error::BadRing`] naming the values.
     pub fn check(l: u64, n: u64) -> Result<(), Error> {
-        if l == 0 {
-            return Err(Error::BadRing {
-                reason: "L = 0: a ring needs at least one cell".into(),
-            });
-        }
         if l > MAX_CELLS {
             return Err(Error::BadRing {
                 reason: format!("L = {l} exceeds the lattice's limit {MAX_CELLS}"),
             });
         }
-        if n > l {
-            return Err(Error::BadRing {
-                reason: format!("N = {n} particles do not fit on L = {l} cells"),
-            });
-        }
-        Ok(())
+        check_ring_size(l, n)
     }
 
     /// An empty ring of `l` cells.

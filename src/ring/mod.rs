@@ -89,16 +89,7 @@ impl FiniteFlow<'_> {
 /// # Errors
 /// [`Error::BadRing`] or [`Error::OutOfRange`] naming the value.
 pub fn check(rule: RingRule, l: u64, n: u64, p: &Rational) -> Result<(), Error> {
-    if l == 0 {
-        return Err(Error::BadRing {
-            reason: "L = 0: a ring needs at least one cell".into(),
-        });
-    }
-    if n > l {
-        return Err(Error::BadRing {
-            reason: format!("N = {n} particles do not fit on L = {l} cells"),
-        });
-    }
+    crate::lattice::check_ring_size(l, n)?;
     rule.check_exact_p(p)?;
     rule.check_ring(l, n)
 }
