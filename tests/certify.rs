@@ -684,6 +684,8 @@ fn the_reference_lattice_is_certified_over_the_grid() {
         .collect();
     assert_eq!(roads.len(), 4);
     for ((ve, vm), (ke, km)) in roads {
+        // km/h = 3.6 v c / dt is linear in v: the two ratios differ by roundings only
+        // (a few ulp of numbers near 1; 1e-12 leaves room for nothing else).
         assert!(ve > 0.0 && ke > 0.0 && (vm / ve - km / ke).abs() < 1e-12);
     }
 }

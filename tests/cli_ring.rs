@@ -221,9 +221,9 @@ fn simulate_is_byte_identical_for_the_same_arguments() {
 #[test]
 fn simulate_shuffled_is_near_its_exact_flow() {
     // Exact: `asep-oracle ring --model shuffled --L 10 --N 3 --p 1/2` gives
-    // 88956909955/683522645136 = 0.1301454... A t-test on the 20 replica means at
-    // |t| < 6 (two-sided false-alarm rate below 1e-4 for 19 degrees of freedom; fixed
-    // seed, so deterministic).
+    // 88956909955/683522645136 = 0.1301454... A two-sided t-test on the 20 replica means
+    // at the false-alarm rate ALPHA (fixed seed, so deterministic).
+    const ALPHA: f64 = 1e-4;
     let (code, out, _) = oracle(&[
         "simulate",
         "--model",
@@ -251,7 +251,11 @@ fn simulate_shuffled_is_near_its_exact_flow() {
     let mean = flows.iter().sum::<f64>() / r;
     let var = flows.iter().map(|f| (f - mean) * (f - mean)).sum::<f64>() / (r - 1.0);
     let t = (mean - 88956909955.0 / 683522645136.0) / (var / r).sqrt();
-    assert!(t.abs() < 6.0, "mean {mean}, t = {t}");
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    let t_crit = StudentsT::new(0.0, 1.0, r - 1.0)
+        .unwrap()
+        .inverse_cdf(1.0 - ALPHA / 2.0);
+    assert!(t.abs() < t_crit, "mean {mean}, t = {t}, critical {t_crit}");
 }
 
 #[test]
