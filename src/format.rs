@@ -126,22 +126,39 @@ pub fn parse_hex_float(what: &str, text: &str) -> Result<f64, crate::error::Erro
 /// Formats `0.DIGITS x 10^exp` (the form MPFR returns): positional notation for
 /// `-4 <= exp <= 21`, else scientific `d.ddde-N`. `digits` is non-empty ASCII.
 pub fn decimal_from_digits(negative: bool, digits: &str, exp: i64) -> String {
-    let sign = if negative { "-" } else { "" };
+    // Built by pushes, not `format!` (the proved tables print hundreds of these: the
+    // formatting machinery cost about a tenth of a table's instructions).
     let n = digits.len() as i64;
+    let mut out = String::with_capacity(digits.len() + 28);
+    if negative {
+        out.push('-');
+    }
+    let zeros = |out: &mut String, k: i64| (0..k).for_each(|_| out.push('0'));
     if (-4..=21).contains(&exp) {
         if exp <= 0 {
-            format!("{sign}0.{}{digits}", "0".repeat((-exp) as usize))
+            out.push_str("0.");
+            zeros(&mut out, -exp);
+            out.push_str(digits);
         } else if exp >= n {
-            format!("{sign}{digits}{}", "0".repeat((exp - n) as usize))
+            out.push_str(digits);
+            zeros(&mut out, exp - n);
         } else {
             let (a, b) = digits.split_at(exp as usize);
-            format!("{sign}{a}.{b}")
+            out.push_str(a);
+            out.push('.');
+            out.push_str(b);
         }
     } else {
         let (a, b) = digits.split_at(1);
-        let dot = if b.is_empty() { "" } else { "." };
-        format!("{sign}{a}{dot}{b}e{}", exp - 1)
+        out.push_str(a);
+        if !b.is_empty() {
+            out.push('.');
+            out.push_str(b);
+        }
+        out.push('e');
+        out.push_str(&(exp - 1).to_string());
     }
+    out
 }
 
 #[cfg(feature = "mpfr")]
@@ -318,6 +335,17 @@ mod tests {
         assert_eq!(decimal_from_digits(true, "15", 1), "-1.5");
         assert_eq!(decimal_from_digits(false, "1", 1), "1");
         assert_eq!(decimal_from_digits(false, "12", -30), "1.2e-31");
+        // The rule of the doc comment at its edges: zeros filled up to the point,
+        // scientific beyond 21 (and below -4), one digit without a point.
+        assert_eq!(decimal_from_digits(false, "12", 5), "12000");
+        assert_eq!(decimal_from_digits(false, "7", -4), "0.00007");
+        assert_eq!(decimal_from_digits(false, "7", -5), "7e-6");
+        assert_eq!(
+            decimal_from_digits(false, "123", 21),
+            "123000000000000000000"
+        );
+        assert_eq!(decimal_from_digits(false, "123", 22), "1.23e21");
+        assert_eq!(decimal_from_digits(true, "5", 30), "-5e29");
     }
 
     #[cfg(feature = "mpfr")]

@@ -337,11 +337,16 @@ fn parallel_map<F: Sync, T: Send>(
     let chunk = items.len().div_ceil(workers);
     let f = &f;
     std::thread::scope(|s| {
-        let handles: Vec<_> = items
-            .chunks(chunk)
+        // The first chunk on this thread, the others on spawned ones.
+        let mut parts = items.chunks(chunk);
+        let first = parts.next().unwrap_or_default();
+        let handles: Vec<_> = parts
             .map(|part| s.spawn(move || part.iter().map(f).collect::<Vec<_>>()))
             .collect();
         let mut out = Vec::with_capacity(items.len());
+        for v in first.iter().map(f) {
+            out.push(v?);
+        }
         for h in handles {
             for v in h.join().expect("a proving thread panicked") {
                 out.push(v?);

@@ -33,6 +33,7 @@
 // Limb arithmetic indexes several arrays with one counter (carries run across them).
 #![allow(clippy::needless_range_loop)]
 
+use super::ball::{Dd, Mid};
 use super::Real;
 use core::cmp::Ordering;
 use core::ops::{Add, Div, Mul, Neg, Sub};
@@ -47,6 +48,9 @@ const POW10_CACHED: u64 = 120;
 const EXP_LIMIT: i64 = 1 << 40;
 /// The most 1-ulp steps the exact check of a quotient or root may take.
 const MAX_STEPS: usize = 8;
+/// The precision, in bits, of the double-double start of the Newton iterations of a
+/// reciprocal or inverse root (about 104 bits: one iteration reaches 192).
+const DD_START_BITS: u64 = 100;
 /// How many ulps outward a Newton candidate for a quotient or root is moved before its
 /// exact check (the approximation is good to about 3 ulps, so the check nearly always
 /// holds at once).
@@ -420,11 +424,30 @@ impl<const N: usize> Dyadic<N> {
         let t = self.m[N - 1] as f64 / 9_223_372_036_854_775_808.0; // 2^63
         (t, self.exp + Self::BITS as i64 - 1)
     }
-    /// `t 2^s` for `t` a finite positive `f64`.
-    fn scaled(t: f64, s: i64) -> Option<Dyadic<N>> {
-        let mut d = Dyadic::from_f64(t)?;
-        d.exp += s;
-        Some(d)
+    /// [`Dyadic::top`] to about 105 bits: `(t, scale)` with `|self| ~ t 2^scale`, `t` a
+    /// double-double in [1, 2) from the top two limbs (the start of the Newton
+    /// iterations; not trusted).
+    fn top_dd(&self) -> (Dd, i64) {
+        let top = self.m[N - 1];
+        let next = if N >= 2 { self.m[N - 2] } else { 0 };
+        // 2^-52, 2^-63, 2^-127: the top 53 bits exactly, the next 11 exactly, then 53.
+        let hi = (top >> 11) as f64 / 4_503_599_627_370_496.0;
+        let lo = (top & 0x7ff) as f64 / 9_223_372_036_854_775_808.0
+            + next as f64 / 170_141_183_460_469_231_731_687_303_715_884_105_728.0;
+        let (hi, lo) = super::wide::quick_two_sum(hi, lo);
+        (Dd { hi, lo }, self.exp + Self::BITS as i64 - 1)
+    }
+    /// `t 2^s` for `t` a finite positive double-double (its two parts added, rounded
+    /// down: an approximation, not trusted).
+    fn scaled_dd(t: Dd, s: i64) -> Option<Dyadic<N>> {
+        let sum = Dyadic::add(&Dyadic::from_f64(t.hi)?, &Dyadic::from_f64(t.lo)?, false)?;
+        if sum.is_zero() {
+            return None;
+        }
+        Some(Dyadic {
+            exp: sum.exp + s,
+            ..sum
+        })
     }
     fn cmp_mag(&self, o: &Dyadic<N>) -> Ordering {
         match (self.is_zero(), o.is_zero()) {
@@ -688,11 +711,11 @@ impl<const N: usize> Dyadic<N> {
     /// `y <- y + y (1 - b y)` from the `f64` reciprocal. Not trusted: [`Dyadic::div`]
     /// checks its result exactly.
     fn recip_approx(b: &Dyadic<N>) -> Option<Dyadic<N>> {
-        let (t, s) = b.top();
-        let mut y = Dyadic::scaled(1.0 / t, -s)?;
+        let (t, s) = b.top_dd();
+        let mut y = Dyadic::scaled_dd(Dd::of(1.0).div(t), -s)?;
         let mag = Dyadic { neg: false, ..*b };
         let one = Dyadic::from_f64(1.0)?;
-        let mut prec = 50u64;
+        let mut prec = DD_START_BITS;
         while prec < Self::BITS {
             let e = Dyadic::add(&one, &Dyadic::mul(&mag, &y, false)?.negate(), false)?;
             y = Dyadic::add(&y, &Dyadic::mul(&y, &e, false)?, false)?;
@@ -758,14 +781,14 @@ impl<const N: usize> Dyadic<N> {
     /// An approximation of `1/sqrt(a)` (`a > 0`): Newton's
     /// `y <- y + y (1 - a y^2) / 2` from the `f64` value. Not trusted.
     fn rsqrt_approx(a: &Dyadic<N>) -> Option<Dyadic<N>> {
-        let (mut t, mut s) = a.top();
+        let (mut t, mut s) = a.top_dd();
         if s % 2 != 0 {
-            t *= 2.0;
+            t = t.mul(Dd::of(2.0));
             s -= 1;
         }
-        let mut y = Dyadic::scaled(1.0 / t.sqrt(), -s / 2)?;
+        let mut y = Dyadic::scaled_dd(Dd::of(1.0).div(t.sqrt()), -s / 2)?;
         let one = Dyadic::from_f64(1.0)?;
-        let mut prec = 50u64;
+        let mut prec = DD_START_BITS;
         while prec < Self::BITS {
             let ay2 = Dyadic::mul(a, &Dyadic::mul(&y, &y, false)?, false)?;
             let e = Dyadic::add(&one, &ay2.negate(), false)?;
@@ -1032,7 +1055,45 @@ fn iv_sub<const N: usize>(a: FixedInterval<N>, b: &FixedInterval<N>) -> FixedInt
     iv_add(a, &-*b)
 }
 
+/// `2^k` when the interval is the point `+-2^k`, with its sign (`true`: negative).
+fn power_of_two<const N: usize>(x: &FixedInterval<N>) -> Option<(bool, i64)> {
+    let (lo, hi) = x.ends?;
+    let top = 1u64 << 63;
+    let is_power = lo == hi && lo.m[N - 1] == top && lo.m[..N - 1].iter().all(|&l| l == 0);
+    is_power.then_some((lo.neg, lo.exp + Dyadic::<N>::BITS as i64 - 1))
+}
+
+/// `a 2^k` (negated when `neg`): exact, a shift of both ends' exponents.
+fn scaled_by_power_of_two<const N: usize>(
+    a: FixedInterval<N>,
+    neg: bool,
+    k: i64,
+) -> FixedInterval<N> {
+    let ends = a.ends.and_then(|(lo, hi)| {
+        let shift = |d: Dyadic<N>| {
+            let d = if neg { d.negate() } else { d };
+            if d.is_zero() {
+                return Some(d);
+            }
+            let exp = d.exp + k;
+            (-EXP_LIMIT..=EXP_LIMIT)
+                .contains(&exp)
+                .then_some(Dyadic { exp, ..d })
+        };
+        let (lo, hi) = if neg { (hi, lo) } else { (lo, hi) };
+        Some((shift(lo)?, shift(hi)?))
+    });
+    FixedInterval::of(ends)
+}
+
 fn iv_mul<const N: usize>(a: FixedInterval<N>, b: &FixedInterval<N>) -> FixedInterval<N> {
+    // A factor +-2^k (the formulas' `int(2)`, `int(4)`) only shifts exponents: exact.
+    if let Some((neg, k)) = power_of_two(b) {
+        return scaled_by_power_of_two(a, neg, k);
+    }
+    if let Some((neg, k)) = power_of_two(&a) {
+        return scaled_by_power_of_two(*b, neg, k);
+    }
     let ends = (|| {
         let ((al, ah), (bl, bh)) = (a.ends?, b.ends?);
         if !al.neg && !bl.neg {
@@ -1355,6 +1416,45 @@ mod tests {
             checked[4] += 1;
         }
         assert_eq!(checked, [20_000; 5]);
+    }
+
+    #[test]
+    fn products_by_a_power_of_two_are_exact_on_both_sides() {
+        let mut rng = Pcg64::seed_from_u64(29);
+        for _ in 0..2_000 {
+            // A proper interval (a sum of two points), times +-2^k as an f64 point.
+            let (a, b) = (random_dyadic(&mut rng), random_dyadic(&mut rng));
+            let x = point(a)
+                + &point(Dyadic {
+                    exp: a.exp + rng.random_range(-200i64..0),
+                    ..b
+                });
+            let k = rng.random_range(-60i32..60);
+            let neg = rng.random_bool(0.5);
+            let factor = if neg { -2f64.powi(k) } else { 2f64.powi(k) };
+            let (lo, hi) = ends(&x);
+            let scale = Rational::from_f64(factor).expect("finite");
+            let (want_lo, want_hi) = if neg {
+                (Rational::from(&hi * &scale), Rational::from(&lo * &scale))
+            } else {
+                (Rational::from(&lo * &scale), Rational::from(&hi * &scale))
+            };
+            for got in [x * &F3::from_f64(factor), F3::from_f64(factor) * &x] {
+                assert_eq!(
+                    ends(&got),
+                    (want_lo.clone(), want_hi.clone()),
+                    "{x:?} * {factor}"
+                );
+            }
+        }
+        // Not a power of two (3): the general product, still enclosing.
+        let x = point(random_dyadic(&mut Pcg64::seed_from_u64(30)));
+        let (lo, _) = ends(&x);
+        assert!(encloses(
+            &(x * &F3::from_f64(3.0)),
+            &Rational::from(&lo * 3u32),
+            2
+        ));
     }
 
     #[test]
