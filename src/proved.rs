@@ -9,7 +9,7 @@ use crate::error::Error;
 use crate::flow::Quantity;
 use crate::format::{decimal_from_digits, exact_rational, round_significant, terminating_digits};
 use crate::models::Model;
-use crate::scalar::{Exact, FixedInterval, Interval, Real, SmallExact};
+use crate::scalar::{Exact, FixedBall, FixedInterval, Interval, Real, SmallExact};
 use rug::float::Round;
 use rug::{Float, Rational};
 
@@ -217,12 +217,13 @@ fn start_bits(digits: usize) -> u32 {
 
 /// The decimal of [`prove`] alone, without the exactness flag, the `f64` or the
 /// rational: the same string, found faster (issue 17 item 5). The cheapest proof first:
-/// up to 48 digits, one evaluation in the pure-Rust [`FixedInterval`] (192-bit ends),
-/// accepted when [`FixedInterval::decimal_digits`] proves the digits
-/// (both ends strictly inside one half of one cell of the `digits`-digit decimal grid:
-/// every value in the enclosure rounds to them, and none is a decimal that terminates
-/// within `digits` digits, which [`prove`] would print shorter); otherwise
-/// [`prove_decimal_mpfr`], the MPFR path.
+/// up to 48 digits, one evaluation in the pure-Rust [`FixedBall`] (a 192-bit midpoint
+/// and a proved `f64` radius), accepted when [`FixedBall::decimal_digits`] proves the
+/// digits (the whole ball strictly inside one half of one cell of the `digits`-digit
+/// decimal grid: every value in it rounds to them, and none is a decimal that
+/// terminates within `digits` digits, which [`prove`] would print shorter); where the
+/// ball is decided but does not settle them, the exact value in [`SmallExact`] or with
+/// GMP; otherwise [`prove_decimal_mpfr`], the MPFR path.
 ///
 /// # Errors
 /// As [`prove`].
@@ -271,19 +272,19 @@ fn small_of_rational(q: &Rational) -> SmallExact {
     }
 }
 
-/// The digits of `formula` from one [`FixedInterval`] evaluation with `N`-limb ends:
+/// The digits of `formula` from one [`FixedBall`] evaluation with an `N`-limb midpoint:
 /// `Some(Ok)` when it settles them (see [`prove_decimal`]), `Some(Err)` when the
-/// enclosure is decided but does not settle them, `None` when it is undecided.
+/// ball is decided but does not settle them, `None` when it is undecided.
 fn fixed_decimal<const N: usize, F: Formula>(
     formula: &F,
     digits: usize,
 ) -> Option<Result<String, ()>> {
-    let iv = formula.eval(&|q: &Rational| fixed_of_rational::<N>(q));
-    if !iv.is_valid() {
+    let ball = formula.eval(&|q: &Rational| fixed_ball_of_rational::<N>(q));
+    if !ball.rad().is_finite() {
         return None;
     }
     Some(
-        iv.decimal_digits(digits)
+        ball.decimal_digits(digits)
             .map(|d| decimal_from_digits(d.negative, &d.digits, d.exp))
             .ok_or(()),
     )
@@ -295,6 +296,15 @@ pub fn fixed_of_rational<const N: usize>(q: &Rational) -> FixedInterval<N> {
     match (q.numer().to_i128(), q.denom().to_u128()) {
         (Some(n), Some(d)) => FixedInterval::from_ratio(n < 0, n.unsigned_abs(), d),
         _ => FixedInterval::undecided(),
+    }
+}
+
+/// The [`FixedBall`] of `q` (what [`prove_decimal`] evaluates first): undecided unless
+/// its numerator fits in an `i128` and its denominator in a `u128`.
+pub fn fixed_ball_of_rational<const N: usize>(q: &Rational) -> FixedBall<N> {
+    match (q.numer().to_i128(), q.denom().to_u128()) {
+        (Some(n), Some(d)) => FixedBall::from_ratio(n < 0, n.unsigned_abs(), d),
+        _ => FixedBall::undecided(),
     }
 }
 

@@ -9,7 +9,9 @@
 // `x + &y` as the generic formulas write it (their by-reference operators are tested).
 #![allow(clippy::op_ref)]
 
-use asep_oracle::proved::{fixed_of_rational, prove, prove_decimal, prove_decimal_mpfr, Formula};
+use asep_oracle::proved::{
+    fixed_ball_of_rational, fixed_of_rational, prove, prove_decimal, prove_decimal_mpfr, Formula,
+};
 use asep_oracle::proved::{prove_many_decimals, prove_many_decimals_mpfr};
 use asep_oracle::proved::{ExtremumAt, ExtremumValue, QuantityAt};
 use asep_oracle::scalar::{FixedInterval, Real, SmallExact};
@@ -75,11 +77,18 @@ fn check(cell: &QuantityAt, digits: usize) -> (usize, usize) {
         full.clone().map(|p| p.decimal),
         "{cell:?} at {digits} digits"
     );
-    let iv = cell.eval(&|q: &Rational| fixed_of_rational::<3>(q));
+    // What `prove_decimal` evaluates first: the ball with a 192-bit midpoint.
+    let ball = cell.eval(&|q: &Rational| fixed_ball_of_rational::<3>(q));
     let eligible = digits <= 48
         && fixed_of_rational::<3>(&cell.rho).is_valid()
         && full.is_ok_and(|p| !p.exact);
-    let settled = digits <= 48 && iv.decimal_digits(digits).is_some();
+    let settled = digits <= 48 && ball.decimal_digits(digits).is_some();
+    // The ball's digits, when it settles them, are the interval enclosure's when that
+    // settles them too (the same contract, two evaluations).
+    let iv = cell.eval(&|q: &Rational| fixed_of_rational::<3>(q));
+    if let (Some(b), Some(i)) = (ball.decimal_digits(digits), iv.decimal_digits(digits)) {
+        assert_eq!(b, i, "{cell:?} at {digits} digits");
+    }
     assert!(!settled || full_is_irrational_or_long(cell, digits));
     (usize::from(eligible), usize::from(eligible && settled))
 }
@@ -138,7 +147,7 @@ fn every_model_calibration_and_column_prints_the_same_strings_as_before() {
     // velocity_uncal at 0.8999...9991 + O(1e-61), a hair above a 40-digit grid point).
     // A regression guard on the decision rule, not a speed claim.
     eprintln!(
-        "{settled} of {eligible} eligible random cells ({cells} in all) settled by FixedInterval"
+        "{settled} of {eligible} eligible random cells ({cells} in all) settled by FixedBall"
     );
     assert!(settled * 100 >= eligible * 99, "{settled} of {eligible}");
 }

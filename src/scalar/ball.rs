@@ -242,6 +242,13 @@ impl<M: Mid> Ball<M> {
         Ball { mid, rad }
     }
 
+    /// A ball of the given midpoint and radius (a proved bound on the distance of the
+    /// value it stands for); undecided outside the midpoint's range.
+    #[inline]
+    pub fn with_radius(mid: M, rad: f64) -> Ball<M> {
+        Ball::checked(mid, rad)
+    }
+
     /// The midpoint.
     #[inline]
     pub fn mid(&self) -> M {
@@ -299,8 +306,10 @@ impl<M: Mid> Mul<&Ball<M>> for Ball<M> {
         let (ax, ay) = (self.mid.lead().abs(), o.mid.lead().abs());
         let rad = if self.is_zero() || o.is_zero() {
             0.0
-        } else if mid.lead() == 0.0 {
-            // A product of non-zero midpoints that underflowed to 0.
+        } else if mid.lead() == 0.0 && ax != 0.0 && ay != 0.0 {
+            // A product of non-zero midpoints that underflowed to 0. (A zero midpoint
+            // with a radius, such as an inexact difference of equal values, gives the
+            // exact product 0 and the radius below.)
             f64::INFINITY
         } else {
             (ax * o.rad + ay * self.rad + self.rad * o.rad + M::ETA * mid.lead().abs()) * SLACK

@@ -33,7 +33,7 @@
 // Limb arithmetic indexes several arrays with one counter (carries run across them).
 #![allow(clippy::needless_range_loop)]
 
-use super::ball::{Dd, Mid};
+use super::ball::{Ball, Dd, Mid};
 use super::Real;
 use core::cmp::Ordering;
 use core::ops::{Add, Div, Mul, Neg, Sub};
@@ -51,6 +51,10 @@ const MAX_STEPS: usize = 8;
 /// The precision, in bits, of the double-double start of the Newton iterations of a
 /// reciprocal or inverse root (about 104 bits: one iteration reaches 192).
 const DD_START_BITS: u64 = 100;
+/// How many ulps above a midpoint quotient or root rounded down the exact value may lie
+/// ([`FixedMid`]: checked exactly, so the midpoint's error is at most `NEAR_ULPS + 1`
+/// ulps; the Newton candidate moved [`MARGIN`] down is about 7 ulps below).
+const NEAR_ULPS: u64 = 16;
 /// How many ulps outward a Newton candidate for a quotient or root is moved before its
 /// exact check (the approximation is good to about 3 ulps, so the check nearly always
 /// holds at once).
@@ -437,16 +441,40 @@ impl<const N: usize> Dyadic<N> {
         let (hi, lo) = super::wide::quick_two_sum(hi, lo);
         (Dd { hi, lo }, self.exp + Self::BITS as i64 - 1)
     }
-    /// `t 2^s` for `t` a finite positive double-double (its two parts added, rounded
-    /// down: an approximation, not trusted).
+    /// `t 2^s` for `t` a finite positive double-double: both parts in one 128-bit
+    /// integer (the bits of the trailing part below `2^-117` of the leading one are
+    /// dropped), normalised into the top two limbs. An approximation, not trusted.
     fn scaled_dd(t: Dd, s: i64) -> Option<Dyadic<N>> {
-        let sum = Dyadic::add(&Dyadic::from_f64(t.hi)?, &Dyadic::from_f64(t.lo)?, false)?;
-        if sum.is_zero() {
+        let split = |x: f64| {
+            let bits = x.abs().to_bits();
+            let (biased, frac) = ((bits >> 52) as i64, bits & ((1u64 << 52) - 1));
+            (frac | (1u64 << 52), biased - 1075)
+        };
+        if !(t.hi.is_normal() && t.hi > 0.0) {
             return None;
         }
+        // hi = mh 2^eh, so t = (mh 2^64 + lo 2^(64 - eh)) 2^(eh - 64).
+        let (mh, eh) = split(t.hi);
+        let mut v = u128::from(mh) << 64;
+        if t.lo.is_normal() {
+            let (ml, el) = split(t.lo);
+            let shift = el - eh + 64;
+            let part = match shift {
+                0..=63 => u128::from(ml) << shift,
+                -63..=-1 => u128::from(ml >> -shift),
+                _ => 0,
+            };
+            v = if t.lo > 0.0 { v + part } else { v - part };
+        }
+        let lz = v.leading_zeros();
+        let v = v << lz;
+        let mut m = [0u64; N];
+        m[N - 1] = (v >> 64) as u64;
+        m[N - 2] = v as u64;
         Some(Dyadic {
-            exp: sum.exp + s,
-            ..sum
+            neg: false,
+            exp: eh - 64 - i64::from(lz) - 64 * (N as i64 - 2) + s,
+            m,
         })
     }
     fn cmp_mag(&self, o: &Dyadic<N>) -> Ordering {
@@ -643,26 +671,49 @@ impl<const N: usize> Dyadic<N> {
     /// division: `Q = floor(n 2^s / d)` with more than `64N` bits and its remainder;
     /// each end is `Q` rounded in its direction (a non-zero remainder counts as sticky).
     fn ratio_u64(neg: bool, n: u128, d: u64) -> Option<(Dyadic<N>, Dyadic<N>)> {
+        let (q, e, inexact) = Dyadic::<N>::ratio_floor(n, d)?;
+        // Magnitude down and up; for a negative value the lower end is the larger one.
+        let small = Dyadic::round_sticky(neg, &q, e, false, inexact)?;
+        let large = Dyadic::round_sticky(neg, &q, e, true, inexact)?;
+        Some(if neg { (large, small) } else { (small, large) })
+    }
+    /// `(Q, -s, inexact)` with `Q = floor(n 2^s / d)` of more than `64N` bits (`n, d > 0`)
+    /// and `inexact` when the remainder is not 0.
+    fn ratio_floor(n: u128, d: u64) -> Option<(Buf, i64, bool)> {
         let bn = 128 - u64::from(n.leading_zeros());
         let bd = 64 - u64::from(d.leading_zeros());
         // n 2^s has 64N + bd + 1 bits (at least n's), so Q has at least 64N + 1.
         let s = (Self::BITS + bd + 1).saturating_sub(bn);
         let x = Buf::from_limbs(&[n as u64, (n >> 64) as u64]).shl(s)?;
         let mut q = Buf::zero();
-        let mut rem = 0u128;
-        for i in (0..x.n).rev() {
-            let cur = (rem << 64) | u128::from(x.l[i]);
-            q.l[i] = (cur / u128::from(d)) as u64;
-            rem = cur % u128::from(d);
-        }
+        let inexact = if d < 1 << 32 {
+            // In 32-bit halves with 64-bit division (a machine instruction, where a
+            // 128-bit one is a library call).
+            let d = d as u32 as u64;
+            let mut rem = 0u64;
+            for i in (0..x.n).rev() {
+                let (hi, lo) = (x.l[i] >> 32, x.l[i] & 0xffff_ffff);
+                let cur = (rem << 32) | hi;
+                let (qh, r) = (cur / d, cur % d);
+                let cur = (r << 32) | lo;
+                let (ql, r) = (cur / d, cur % d);
+                q.l[i] = (qh << 32) | ql;
+                rem = r;
+            }
+            rem != 0
+        } else {
+            let mut rem = 0u128;
+            for i in (0..x.n).rev() {
+                let cur = (rem << 64) | u128::from(x.l[i]);
+                let quot = cur / u128::from(d);
+                q.l[i] = quot as u64;
+                rem = cur - quot * u128::from(d);
+            }
+            rem != 0
+        };
         q.n = x.n;
         q.trim();
-        let inexact = rem != 0;
-        let e = -(s as i64);
-        // Magnitude down and up; for a negative value the lower end is the larger one.
-        let small = Dyadic::round_sticky(neg, &q, e, false, inexact)?;
-        let large = Dyadic::round_sticky(neg, &q, e, true, inexact)?;
-        Some(if neg { (large, small) } else { (small, large) })
+        Some((q, -(s as i64), inexact))
     }
     /// [`Dyadic::round`] of `b + f` for an unknown `0 <= f < 1` that is non-zero when
     /// `sticky`; `None` unless `b` has more than `64N` bits (a bit must be dropped).
@@ -740,9 +791,26 @@ impl<const N: usize> Dyadic<N> {
         if a.is_zero() {
             return Some(Dyadic::ZERO);
         }
+        let q = Dyadic::mul(&Dyadic { neg: false, ..*a }, y, false)?;
+        Dyadic::div_checked(a, b, &q, up, margin, false)
+    }
+    /// The quotient `a / b` (`a != 0`) from a candidate `q` of its magnitude: `q` moved
+    /// `margin` ulps outward, then checked exactly and stepped outward 1 ulp at a time (at
+    /// most [`MAX_STEPS`]) until the check holds. With `near` (and the magnitude rounded
+    /// down) also the exact check that `|Q| + NEAR_ULPS` ulps is at least `|a / b|`, so
+    /// the result is within `NEAR_ULPS + 1` ulps of the quotient (`None` when that check
+    /// fails).
+    fn div_checked(
+        a: &Dyadic<N>,
+        b: &Dyadic<N>,
+        q: &Dyadic<N>,
+        up: bool,
+        margin: u64,
+        near: bool,
+    ) -> Option<Dyadic<N>> {
         let neg = a.neg != b.neg;
         let mag_up = up != neg;
-        let q = Dyadic::mul(&Dyadic { neg: false, ..*a }, y, false)?;
+        let q = *q;
         if q.is_zero() {
             return None;
         }
@@ -773,7 +841,15 @@ impl<const N: usize> Dyadic<N> {
                     p = p.add(&bb)?;
                 }
                 // Q B <= T rounding down, Q B >= T up: Q is a bound of its side.
-                _ => return Dyadic::round(neg, &qq, q.exp, mag_up),
+                _ => {
+                    if near
+                        && (mag_up
+                            || p.add(&bb.mul_small(NEAR_ULPS)?)?.cmp(&target) == Ordering::Less)
+                    {
+                        return None;
+                    }
+                    return Dyadic::round(neg, &qq, q.exp, mag_up);
+                }
             }
         }
         None
@@ -801,6 +877,42 @@ impl<const N: usize> Dyadic<N> {
         }
         Some(y)
     }
+    /// An approximation of `|a| / |b|` (`a, b != 0`) to about `64N` bits, not trusted
+    /// (the caller checks it exactly): the double-double quotient `q0` of the leading
+    /// 105 bits, corrected once by the residual, `q0 + (|a| - q0 |b|) / |b|` (the
+    /// correction in double-double).
+    fn quotient_approx(a: &Dyadic<N>, b: &Dyadic<N>) -> Option<Dyadic<N>> {
+        let (ta, sa) = a.top_dd();
+        let (tb, sb) = b.top_dd();
+        let q0 = Dyadic::scaled_dd(ta.div(tb), sa - sb)?;
+        let mag_b = Dyadic { neg: false, ..*b };
+        let mag_a = Dyadic { neg: false, ..*a };
+        let res = Dyadic::add(&mag_a, &Dyadic::mul(&q0, &mag_b, false)?.negate(), false)?;
+        Dyadic::corrected(q0, &res, tb, -sb)
+    }
+    /// An approximation of `sqrt(a)` (`a > 0`) to about `64N` bits, not trusted: the
+    /// double-double root `s0` of the leading 105 bits, corrected once,
+    /// `s0 + (a - s0^2) / (2 s0)` (the correction in double-double).
+    fn root_approx(a: &Dyadic<N>) -> Option<Dyadic<N>> {
+        let (mut t, mut s) = a.top_dd();
+        if s % 2 != 0 {
+            t = t.mul(Dd::of(2.0));
+            s -= 1;
+        }
+        let r0 = t.sqrt();
+        let s0 = Dyadic::scaled_dd(r0, s / 2)?;
+        let res = Dyadic::add(a, &Dyadic::mul(&s0, &s0, false)?.negate(), false)?;
+        Dyadic::corrected(s0, &res, r0.mul(Dd::of(2.0)), -(s / 2))
+    }
+    /// `x0 + res / (d 2^-sd)`, the correction in double-double (`x0 > 0`).
+    fn corrected(x0: Dyadic<N>, res: &Dyadic<N>, d: Dd, sd: i64) -> Option<Dyadic<N>> {
+        if res.is_zero() {
+            return Some(x0);
+        }
+        let (rt, rs) = res.top_dd();
+        let c = Dyadic::scaled_dd(rt.div(d), rs + sd)?;
+        Dyadic::add(&x0, &if res.neg { c.negate() } else { c }, false)
+    }
     /// `sqrt(a)` (`a >= 0`), rounded up when `up`, else down.
     fn sqrt(a: &Dyadic<N>, up: bool) -> Option<Dyadic<N>> {
         if a.is_zero() {
@@ -815,6 +927,19 @@ impl<const N: usize> Dyadic<N> {
     /// `margin` ulps outward, then checked exactly and stepped as in [`Dyadic::div_with`].
     fn sqrt_with(a: &Dyadic<N>, y: &Dyadic<N>, up: bool, margin: u64) -> Option<Dyadic<N>> {
         let s = Dyadic::mul(a, y, false)?;
+        Dyadic::sqrt_checked(a, &s, up, margin, false)
+    }
+    /// The root `sqrt(a)` from a candidate `s`, checked and stepped as in
+    /// [`Dyadic::div_checked`]; with `near` (rounding down) also the exact check
+    /// `(S + NEAR_ULPS)^2 >= T`, so the root is within `NEAR_ULPS + 1` ulps.
+    fn sqrt_checked(
+        a: &Dyadic<N>,
+        s: &Dyadic<N>,
+        up: bool,
+        margin: u64,
+        near: bool,
+    ) -> Option<Dyadic<N>> {
+        let s = *s;
         if s.is_zero() {
             return None;
         }
@@ -844,7 +969,18 @@ impl<const N: usize> Dyadic<N> {
                     ss = ss.add(&one)?;
                 }
                 // S^2 <= T rounding down, S^2 >= T up.
-                _ => return Dyadic::round(false, &ss, s.exp, up),
+                _ => {
+                    if near {
+                        // (S + k)^2 = S^2 + 2 k S + k^2.
+                        let reach = p
+                            .add(&ss.mul_small(2 * NEAR_ULPS)?)?
+                            .add(&Buf::small(NEAR_ULPS * NEAR_ULPS))?;
+                        if up || reach.cmp(&target) == Ordering::Less {
+                            return None;
+                        }
+                    }
+                    return Dyadic::round(false, &ss, s.exp, up);
+                }
             }
         }
         None
@@ -854,7 +990,12 @@ impl<const N: usize> Dyadic<N> {
             return 0.0;
         }
         let (t, s) = self.top();
-        let v = t * 2f64.powi(s.clamp(-2000, 2000) as i32);
+        let v = if (-1022..=1023).contains(&s) {
+            // 2^s built from its bits (a normal f64): t 2^s rounds only in t.
+            t * f64::from_bits(((s + 1023) as u64) << 52)
+        } else {
+            t * 2f64.powi(s.clamp(-2000, 2000) as i32)
+        };
         if self.neg {
             -v
         } else {
@@ -954,23 +1095,55 @@ impl<const N: usize> FixedInterval<N> {
     /// the caller decides by other means.
     pub fn decimal_digits(&self, digits: usize) -> Option<DecimalDigits> {
         let (lo, hi) = self.ends?;
-        if lo.is_zero() || hi.is_zero() || lo.neg != hi.neg || digits == 0 {
+        if lo.is_zero() || hi.is_zero() || lo.neg != hi.neg {
             return None;
         }
         let negative = lo.neg;
         // Magnitudes with a <= b.
         let (a, b) = if negative { (hi, lo) } else { (lo, hi) };
+        let cell = GridCell::of(&a, digits)?;
+        let (mb, frac_b, _) = scaled_floor(&b, cell.k)?;
+        if mb.cmp(&cell.m) != Ordering::Equal {
+            return None;
+        }
+        let upper_half = match (cell.frac, frac_b) {
+            (Frac::BelowHalf, Frac::BelowHalf) => false,
+            (Frac::AboveHalf, Frac::AboveHalf) => true,
+            _ => return None,
+        };
+        cell.digits(negative, upper_half)
+    }
+}
+
+/// The cell `(m, m + 1)` of the grid `|x| 10^k` that holds `|x|`, `k = digits - exp`,
+/// with `10^(digits-1) <= m < 10^digits` (so `|x|` is in `[10^(exp-1), 10^exp)`).
+struct GridCell {
+    m: Buf,
+    exp: i64,
+    k: u64,
+    digits: u64,
+    /// Where `|x| 10^k - m` lies.
+    frac: Frac,
+    /// `|x| 10^k - m` truncated to 53 bits: at most the fraction, by less than `2^-53`.
+    frac_low: f64,
+}
+
+impl GridCell {
+    fn of<const N: usize>(x: &Dyadic<N>, digits: usize) -> Option<GridCell> {
+        if x.is_zero() || digits == 0 {
+            return None;
+        }
         let d = digits as u64;
         let lower = Buf::pow10(d - 1)?;
         let upper = Buf::pow10(d)?;
-        let (t, s) = a.top();
+        let (t, s) = x.top();
         let mut exp = (t.log10() + s as f64 * core::f64::consts::LOG10_2).floor() as i64 + 1;
         for _ in 0..3 {
             let k = d as i64 - exp;
             if k < 0 {
                 return None;
             }
-            let (m, frac_a) = scaled_floor(&a, k as u64)?;
+            let (m, frac, frac_low) = scaled_floor(x, k as u64)?;
             if m.cmp(&lower) == Ordering::Less {
                 exp -= 1;
                 continue;
@@ -979,28 +1152,64 @@ impl<const N: usize> FixedInterval<N> {
                 exp += 1;
                 continue;
             }
-            let (mb, frac_b) = scaled_floor(&b, k as u64)?;
-            if mb.cmp(&m) != Ordering::Equal {
-                return None;
-            }
-            let m = match (frac_a, frac_b) {
-                (Frac::BelowHalf, Frac::BelowHalf) => m,
-                (Frac::AboveHalf, Frac::AboveHalf) => {
-                    let up = m.add(&Buf::small(1))?;
-                    if up.cmp(&upper) != Ordering::Less {
-                        return None;
-                    }
-                    up
-                }
-                _ => return None,
-            };
-            return Some(DecimalDigits {
-                negative,
-                digits: m.decimal_string(),
+            return Some(GridCell {
+                m,
                 exp,
+                k: k as u64,
+                digits: d,
+                frac,
+                frac_low,
             });
         }
         None
+    }
+
+    /// The digits `m` (lower half) or `m + 1` (upper half), unless `m + 1` has one digit
+    /// more.
+    fn digits(&self, negative: bool, upper_half: bool) -> Option<DecimalDigits> {
+        let m = if upper_half {
+            let up = self.m.add(&Buf::small(1))?;
+            if up.cmp(&Buf::pow10(self.digits)?) != Ordering::Less {
+                return None;
+            }
+            up
+        } else {
+            self.m
+        };
+        Some(DecimalDigits {
+            negative,
+            digits: m.decimal_string(),
+            exp: self.exp,
+        })
+    }
+}
+
+impl<const N: usize> FixedBall<N> {
+    /// [`FixedInterval::decimal_digits`] of the ball's enclosure `[mid - rad, mid + rad]`
+    /// (the same contract), decided from the midpoint's grid cell and the radius in
+    /// `f64`: with `F` the midpoint's fraction in its cell (`frac_low <= F < frac_low +
+    /// 2^-53`) and `R >= rad 10^k` (`rad` times `10^k` rounded, times `1 + 2^-40`), every
+    /// value is in the lower half when `F - R > 0` and `F + R < 1/2`, in the upper half when
+    /// `F - R > 1/2` and `F + R < 1`. Each is tested with a margin of `2^-40`, far above
+    /// the `f64` roundings of these sums of numbers below 2 (at most `2^-52` each).
+    pub fn decimal_digits(&self, digits: usize) -> Option<DecimalDigits> {
+        const MARGIN: f64 = 1.0 / 1_099_511_627_776.0; // 2^-40
+        let (mid, rad) = (self.mid().value?, self.rad());
+        if !(rad >= 0.0 && rad.is_finite()) {
+            return None;
+        }
+        let cell = GridCell::of(&mid, digits)?;
+        let scale = 10f64.powi(i32::try_from(cell.k).ok()?) * (1.0 + MARGIN);
+        let r = rad * scale * (1.0 + MARGIN);
+        let f = cell.frac_low;
+        let upper_half = if f > r + MARGIN && f + r < 0.5 - MARGIN {
+            false
+        } else if f - 0.5 > r + MARGIN && f + r < 1.0 - MARGIN {
+            true
+        } else {
+            return None;
+        };
+        cell.digits(mid.neg, upper_half)
     }
 }
 
@@ -1013,11 +1222,12 @@ enum Frac {
     AboveHalf,
 }
 
-/// `floor(|x| 10^k)` and its fractional part's place; `None` beyond the buffers.
-fn scaled_floor<const N: usize>(x: &Dyadic<N>, k: u64) -> Option<(Buf, Frac)> {
+/// `floor(|x| 10^k)`, its fractional part's place, and the fractional part truncated
+/// to 53 bits; `None` beyond the buffers.
+fn scaled_floor<const N: usize>(x: &Dyadic<N>, k: u64) -> Option<(Buf, Frac, f64)> {
     let scaled = x.buf().mul(&Buf::pow10(k)?)?;
     if x.exp >= 0 {
-        return Some((scaled.shl(x.exp as u64)?, Frac::Zero));
+        return Some((scaled.shl(x.exp as u64)?, Frac::Zero, 0.0));
     }
     let s = x.exp.unsigned_abs();
     let (m, _) = scaled.shr_sticky(s);
@@ -1029,7 +1239,192 @@ fn scaled_floor<const N: usize>(x: &Dyadic<N>, k: u64) -> Option<(Buf, Frac)> {
         (true, false) => Frac::Half,
         (true, true) => Frac::AboveHalf,
     };
-    Some((m, frac))
+    // The 53 bits below the point, bits s-1 .. s-53, as bits 52 .. 0.
+    let top = if s >= 53 {
+        scaled.shr_sticky(s - 53).0
+    } else {
+        scaled.shl(53 - s)?
+    };
+    let low = (top.l[0] & ((1u64 << 53) - 1)) as f64 / 9_007_199_254_740_992.0; // 2^53
+    Some((m, frac, low))
+}
+
+/// The midpoint of a [`FixedBall`]: a `64 N`-bit dyadic (`None` once an exponent left
+/// the range or a quotient or root failed its check). Each operation rounds toward
+/// `-inf` (`+`, `-`, `*`: within 1 ulp), or is a quotient or root rounded down whose
+/// distance to the exact value is checked exactly ([`NEAR_ULPS`]): within
+/// `NEAR_ULPS + 1 = 17` ulps. An ulp of a normalised mantissa is at most
+/// `2^-(64N-1)` of the value, so every operation's relative error is below
+/// `17 2^-(64N-1) < 2^-(64N-6)` = [`Mid::ETA`] (`2^-186` at `N = 3`).
+#[derive(Clone, Copy, Debug)]
+pub struct FixedMid<const N: usize> {
+    value: Option<Dyadic<N>>,
+    /// The value to nearest `f64` (NaN when undecided), kept: the radius rules read it
+    /// several times per operation.
+    lead: f64,
+}
+
+/// `1 + 2^-50`: turns an `f64` rounded to nearest (relative error at most `2^-53`) into
+/// an upper bound of a non-negative value.
+const RAD_UP: f64 = 1.0 + 1.0 / 1_125_899_906_842_624.0;
+
+/// A midpoint-radius enclosure with a `64 N`-bit midpoint ([`FixedMid`]) and an `f64`
+/// radius, propagated by [`Ball`]'s rules: one midpoint operation per operation where
+/// [`FixedInterval`] takes one per end (the proved tables' first evaluation, issue 17
+/// item 5).
+pub type FixedBall<const N: usize> = Ball<FixedMid<N>>;
+
+impl<const N: usize> FixedMid<N> {
+    #[inline]
+    fn new(value: Option<Dyadic<N>>) -> FixedMid<N> {
+        FixedMid {
+            value,
+            lead: value.map_or(f64::NAN, Dyadic::to_f64),
+        }
+    }
+    #[inline]
+    fn lift2(
+        self,
+        o: FixedMid<N>,
+        f: impl FnOnce(&Dyadic<N>, &Dyadic<N>) -> Option<Dyadic<N>>,
+    ) -> FixedMid<N> {
+        FixedMid::new(match (self.value, o.value) {
+            (Some(a), Some(b)) => f(&a, &b),
+            _ => None,
+        })
+    }
+}
+
+impl<const N: usize> Mid for FixedMid<N> {
+    const ETA: f64 = f64::from_bits((1023 - (64 * N as u64 - 6)) << 52);
+    #[inline]
+    fn of(x: f64) -> FixedMid<N> {
+        FixedMid {
+            value: Dyadic::from_f64(x),
+            lead: if x.is_finite() { x } else { f64::NAN },
+        }
+    }
+    #[inline]
+    fn add(self, o: FixedMid<N>) -> FixedMid<N> {
+        self.lift2(o, |a, b| Dyadic::add(a, b, false))
+    }
+    #[inline]
+    fn mul(self, o: FixedMid<N>) -> FixedMid<N> {
+        self.lift2(o, |a, b| Dyadic::mul(a, b, false))
+    }
+    fn div(self, o: FixedMid<N>) -> FixedMid<N> {
+        self.lift2(o, |a, b| {
+            if b.is_zero() {
+                return None;
+            }
+            if a.is_zero() {
+                return Some(Dyadic::ZERO);
+            }
+            let q = Dyadic::quotient_approx(a, b)?;
+            // The magnitude rounded down: toward -inf for a positive quotient.
+            Dyadic::div_checked(a, b, &q, a.neg != b.neg, MARGIN, true)
+        })
+    }
+    fn sqrt(self) -> FixedMid<N> {
+        FixedMid::new(self.value.and_then(|a| {
+            if a.is_zero() {
+                return Some(a);
+            }
+            if a.neg {
+                return None;
+            }
+            Dyadic::sqrt_checked(&a, &Dyadic::root_approx(&a)?, false, MARGIN, true)
+        }))
+    }
+    #[inline]
+    fn neg(self) -> FixedMid<N> {
+        FixedMid {
+            value: self.value.map(Dyadic::negate),
+            lead: -self.lead,
+        }
+    }
+    /// The leading 64 bits rounded to nearest: within `1 +- 2^-53` (in range).
+    #[inline]
+    fn lead(self) -> f64 {
+        self.lead
+    }
+    /// Zero or a magnitude in `[2^-800, 2^800]`: the radius terms `ETA |Z|` stay normal
+    /// `f64` values and the leading `f64` is exact to 53 bits.
+    #[inline]
+    fn in_range(self) -> bool {
+        self.value
+            .is_some_and(|d| d.is_zero() || (d.exp + Dyadic::<N>::BITS as i64 - 1).abs() <= 800)
+    }
+    #[inline]
+    fn cmp_mid(self, o: FixedMid<N>) -> Option<Ordering> {
+        Some(self.value?.cmp_val(&o.value?))
+    }
+}
+
+impl<const N: usize> FixedBall<N> {
+    /// The ball of `(-1)^negative n / d`: for `d < 2^64`, the quotient truncated to
+    /// `64N` bits with radius 0 when exact, else 1 ulp (`2^e` of the truncated
+    /// mantissa `M 2^e`, an exact power of two); otherwise the lower end of
+    /// [`FixedInterval::from_ratio`] with the enclosure's width rounded up.
+    pub fn from_ratio(negative: bool, n: u128, d: u128) -> FixedBall<N> {
+        let small = u64::try_from(d).ok().filter(|_| n != 0 && d != 0);
+        let Some(d) = small else {
+            return FixedBall::from_interval(FixedInterval::<N>::from_ratio(negative, n, d));
+        };
+        let ball = (|| {
+            let (q, e, inexact) = Dyadic::<N>::ratio_floor(n, d)?;
+            let mid = Dyadic::round_sticky(negative, &q, e, false, false)?;
+            let rad = if !inexact && Dyadic::<N>::round_sticky(negative, &q, e, true, false)? == mid
+            {
+                // Nothing dropped below the 64N bits: exact.
+                0.0
+            } else {
+                if !(-1022..=1023).contains(&mid.exp) {
+                    return None;
+                }
+                f64::from_bits(((mid.exp + 1023) as u64) << 52)
+            };
+            Some(Ball::with_radius(FixedMid::new(Some(mid)), rad))
+        })();
+        ball.unwrap_or_else(FixedBall::undecided)
+    }
+
+    /// The ball `[lo, hi]` as midpoint `lo` and its width rounded up.
+    fn from_interval(iv: FixedInterval<N>) -> FixedBall<N> {
+        let ball = iv.ends.and_then(|(lo, hi)| {
+            let rad = if lo == hi {
+                0.0
+            } else {
+                // The width to nearest, then a factor 1 + 2^-50 up: above it.
+                Dyadic::add(&hi, &lo.negate(), true)?.to_f64() * RAD_UP
+            };
+            Some(Ball::with_radius(FixedMid::new(Some(lo)), rad))
+        });
+        ball.unwrap_or_else(FixedBall::undecided)
+    }
+
+    /// The undecided ball (infinite radius).
+    pub fn undecided() -> FixedBall<N> {
+        Ball::with_radius(FixedMid::new(None), f64::INFINITY)
+    }
+
+    /// The enclosure `[mid - rad, mid + rad]`, rounded outward; undecided for an
+    /// undecided ball.
+    pub fn to_interval(&self) -> FixedInterval<N> {
+        let (mid, rad) = (self.mid().value, self.rad());
+        let ends = (|| {
+            let mid = mid?;
+            if rad == 0.0 {
+                return Some((mid, mid));
+            }
+            let r = Dyadic::from_f64(rad)?;
+            Some((
+                Dyadic::add(&mid, &r.negate(), false)?,
+                Dyadic::add(&mid, &r, true)?,
+            ))
+        })();
+        FixedInterval::of(ends.filter(|_| rad.is_finite() && rad >= 0.0))
+    }
 }
 
 fn min_max<const N: usize>(v: [Dyadic<N>; 4], want_min: bool) -> Dyadic<N> {
@@ -1455,6 +1850,130 @@ mod tests {
             &Rational::from(&lo * 3u32),
             2
         ));
+    }
+
+    /// `|v - mid| <= rad <= tight |v|` (`tight` in units of 2^-183; 0: an exact ball).
+    fn ball_encloses(b: &FixedBall<3>, v: &Rational, tight: u32) -> bool {
+        let Some(mid) = b.mid().value else {
+            return false;
+        };
+        let Some(rad) = Rational::from_f64(b.rad()) else {
+            return false;
+        };
+        let off = (v - exact(&mid)).abs();
+        let bound =
+            Rational::from(v.abs_ref()) * Rational::from((tight, Integer::from(1) << 183u32));
+        off <= rad && rad <= bound
+    }
+
+    fn ball(d: Dyadic<3>) -> FixedBall<3> {
+        Ball::with_radius(FixedMid::new(Some(d)), 0.0)
+    }
+
+    #[test]
+    fn every_ball_operation_encloses_the_exact_result_within_its_bound() {
+        // Exact inputs, one operation: the radius covers the true error and is at most
+        // a few ETA = 2^-186 of the value (the slack and the rounding of the radius).
+        let mut rng = Pcg64::seed_from_u64(31);
+        let mut checked = [0u32; 5];
+        for _ in 0..20_000 {
+            let (a, b) = (random_dyadic(&mut rng), random_dyadic(&mut rng));
+            let b = if rng.random_bool(0.7) {
+                Dyadic {
+                    exp: a.exp + rng.random_range(-70i64..70),
+                    ..b
+                }
+            } else {
+                b
+            };
+            let (x, y) = (ball(a), ball(b));
+            let (qa, qb) = (exact(&a), exact(&b));
+            let sum = Rational::from(&qa + &qb);
+            // A cancellation to exactly 0 is the exact zero.
+            let tight = if sum == 0 { 0 } else { 1 };
+            assert!(ball_encloses(&(x + &y), &sum, tight), "{a:?} + {b:?}");
+            let diff = Rational::from(&qa - &qb);
+            assert!(
+                ball_encloses(&(x - &y), &diff, u32::from(diff != 0)),
+                "{a:?} - {b:?}"
+            );
+            assert!(
+                ball_encloses(&(x * &y), &Rational::from(&qa * &qb), 1),
+                "{a:?} * {b:?}"
+            );
+            assert!(
+                ball_encloses(&(x / &y), &Rational::from(&qa / &qb), 1),
+                "{a:?} / {b:?}"
+            );
+            checked[..4].iter_mut().for_each(|c| *c += 1);
+            // The root: the ball of sqrt(qa) holds it (checked by squaring its ends).
+            let pos = Dyadic { neg: false, ..a };
+            let root = ball(pos).sqrt();
+            let (mid, rad) = (exact(&root.mid().value.expect("decided")), root.rad());
+            let rad = Rational::from_f64(rad).expect("finite");
+            let (lo, hi) = (Rational::from(&mid - &rad), Rational::from(&mid + &rad));
+            let qa = exact(&pos);
+            assert!(Rational::from(lo.square_ref()) <= qa && qa <= Rational::from(hi.square_ref()));
+            assert!(
+                rad * (Integer::from(1) << 183u32) <= mid,
+                "sqrt {pos:?} too wide"
+            );
+            checked[4] += 1;
+        }
+        assert_eq!(checked, [20_000; 5]);
+    }
+
+    #[test]
+    fn a_ball_of_a_ratio_is_exact_or_one_ulp_wide() {
+        // 3/4 and 5/1024 are dyadic (radius 0); 1/3, 9/10 and a u128 denominator are not.
+        for (n, d) in [(3u128, 4u128), (5, 1024)] {
+            let b = FixedBall::<3>::from_ratio(false, n, d);
+            assert_eq!(b.rad(), 0.0);
+            assert!(ball_encloses(&b, &Rational::from((n, d)), 0));
+        }
+        let big = (1u128 << 100) + 7;
+        for (neg, n, d) in [(false, 1u128, 3u128), (true, 9, 10), (false, 5, big)] {
+            let b = FixedBall::<3>::from_ratio(neg, n, d);
+            let v = Rational::from((n, d)) * if neg { -1 } else { 1 };
+            assert!(b.rad() > 0.0, "{n}/{d}");
+            assert!(ball_encloses(&b, &v, 32), "{n}/{d}");
+        }
+        assert!(!FixedBall::<3>::from_ratio(false, 1, 0).rad().is_finite());
+    }
+
+    #[test]
+    fn ball_digits_are_those_of_the_enclosure_and_refuse_near_boundaries() {
+        // 1/3 to 40 digits: every value of the ball rounds to 3333...3.
+        let third = FixedBall::<3>::from_ratio(false, 1, 3);
+        let d = third.decimal_digits(40).expect("settled");
+        assert_eq!((d.negative, d.exp), (false, 0));
+        assert_eq!(d.digits, "3".repeat(40));
+        assert_eq!(third.to_interval().decimal_digits(40), Some(d));
+        // 2/3 rounds up in the last digit; -2/3 likewise, negative.
+        let d = FixedBall::<3>::from_ratio(true, 2, 3)
+            .decimal_digits(12)
+            .expect("settled");
+        assert_eq!(
+            (d.negative, d.digits.as_str(), d.exp),
+            (true, "666666666667", 0)
+        );
+        // An exact decimal (1/8 = 0.125) terminates within 3 digits: not settled here.
+        assert_eq!(
+            FixedBall::<3>::from_ratio(false, 1, 8).decimal_digits(3),
+            None
+        );
+        // A ball straddling a digit boundary: 0.15 +- 2^-60 at 1 digit (a tie) and a
+        // wide ball 1/3 +- 1e-5 at 10 digits.
+        let tie = Ball::with_radius(FixedBall::<3>::from_ratio(false, 15, 100).mid(), 1e-18);
+        assert_eq!(tie.decimal_digits(1), None);
+        let wide = Ball::with_radius(third.mid(), 1e-5);
+        assert_eq!(wide.decimal_digits(10), None);
+        assert_eq!(
+            wide.decimal_digits(4).map(|d| d.digits),
+            Some("3333".into())
+        );
+        // Undecided: no digits.
+        assert_eq!(FixedBall::<3>::undecided().decimal_digits(5), None);
     }
 
     #[test]

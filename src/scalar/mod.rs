@@ -41,7 +41,7 @@ mod mpfr;
 pub use ball::{Ball, Dd};
 pub use dual::Dual;
 pub use enclosure::{Coins, Enclosure, ExactProb, SmallRational, Weight};
-pub use fixed::{DecimalDigits, FixedInterval};
+pub use fixed::{DecimalDigits, FixedBall, FixedInterval, FixedMid};
 pub use ieee::Ieee;
 pub use rounding::{round_correctly, Level, RealFn};
 pub use small_exact::SmallExact;
