@@ -283,11 +283,7 @@ fn fixed_decimal<const N: usize, F: Formula>(
     if !ball.rad().is_finite() {
         return None;
     }
-    Some(
-        ball.decimal_digits(digits)
-            .map(|d| decimal_from_digits(d.negative, &d.digits, d.exp))
-            .ok_or(()),
-    )
+    Some(ball.decimal(digits).ok_or(()))
 }
 
 /// The [`FixedInterval`] enclosure of `q`: undecided unless its numerator fits in an

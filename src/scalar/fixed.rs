@@ -48,6 +48,9 @@ const POW10_CACHED: u64 = 120;
 const EXP_LIMIT: i64 = 1 << 40;
 /// The most 1-ulp steps the exact check of a quotient or root may take.
 const MAX_STEPS: usize = 8;
+/// The longest digit string of a [`Buf`] (`64 CAP` bits: at most `64 CAP / 3 + 1`
+/// digits), rounded up to whole passes of nine.
+const DIGITS_CAP: usize = 64 * CAP / 3 + 18;
 /// The precision, in bits, of the double-double start of the Newton iterations of a
 /// reciprocal or inverse root (about 104 bits: one iteration reaches 192).
 const DD_START_BITS: u64 = 100;
@@ -240,16 +243,25 @@ impl Buf {
     }
     /// The decimal digits.
     fn decimal_string(self) -> String {
-        // 32-bit halves divided by 10^9 in u64 arithmetic (division by a constant is a
-        // multiplication there): 9 digits per pass, least significant first.
+        let mut buf = [0u8; DIGITS_CAP];
+        self.decimal_into(&mut buf).to_owned()
+    }
+    /// The decimal digits, written into `out` (no allocation): 32-bit halves divided by
+    /// 10^9 in u64 arithmetic (division by a constant is a multiplication there), 9
+    /// digits per pass, least significant first, filled from the end of `out`.
+    fn decimal_into(self, out: &mut [u8; DIGITS_CAP]) -> &str {
+        const PAIRS: &[u8; 200] = b"0001020304050607080910111213141516171819\
+            2021222324252627282930313233343536373839\
+            4041424344454647484950515253545556575859\
+            6061626364656667686970717273747576777879\
+            8081828384858687888990919293949596979899";
         let mut halves = [0u32; 2 * CAP];
         let mut n = 2 * self.n;
         for i in 0..self.n {
             halves[2 * i] = self.l[i] as u32;
             halves[2 * i + 1] = (self.l[i] >> 32) as u32;
         }
-        let mut digits = [0u8; 64 * CAP / 3 + 18];
-        let mut len = 0;
+        let mut start = DIGITS_CAP;
         loop {
             while n > 0 && halves[n - 1] == 0 {
                 n -= 1;
@@ -263,22 +275,23 @@ impl Buf {
                 *h = (cur / 1_000_000_000) as u32;
                 rem = cur % 1_000_000_000;
             }
-            for _ in 0..9 {
-                digits[len] = b'0' + (rem % 10) as u8;
-                rem /= 10;
-                len += 1;
+            // Nine digits: four pairs from the table, then one.
+            for _ in 0..4 {
+                let pair = (rem % 100) as usize;
+                rem /= 100;
+                start -= 2;
+                out[start..start + 2].copy_from_slice(&PAIRS[2 * pair..2 * pair + 2]);
             }
+            start -= 1;
+            out[start] = b'0' + rem as u8;
         }
-        while len > 1 && digits[len - 1] == b'0' {
-            len -= 1;
+        while start < DIGITS_CAP - 1 && out[start] == b'0' {
+            start += 1;
         }
-        if len == 0 {
-            return "0".into();
+        if start == DIGITS_CAP {
+            return "0";
         }
-        digits[..len].reverse();
-        core::str::from_utf8(&digits[..len])
-            .expect("ASCII digits")
-            .to_owned()
+        core::str::from_utf8(&out[start..]).expect("ASCII digits")
     }
     /// `10^k`, from a table built once for `k <= POW10_CACHED`.
     fn pow10(k: u64) -> Option<Buf> {
@@ -1167,20 +1180,29 @@ impl GridCell {
     /// The digits `m` (lower half) or `m + 1` (upper half), unless `m + 1` has one digit
     /// more.
     fn digits(&self, negative: bool, upper_half: bool) -> Option<DecimalDigits> {
-        let m = if upper_half {
-            let up = self.m.add(&Buf::small(1))?;
-            if up.cmp(&Buf::pow10(self.digits)?) != Ordering::Less {
-                return None;
-            }
-            up
-        } else {
-            self.m
-        };
         Some(DecimalDigits {
             negative,
-            digits: m.decimal_string(),
+            digits: self.rounded(upper_half)?.decimal_string(),
             exp: self.exp,
         })
+    }
+
+    /// The decimal [`crate::format::decimal_from_digits`] prints for
+    /// [`GridCell::digits`], without the intermediate digit string.
+    fn decimal(&self, negative: bool, upper_half: bool) -> Option<String> {
+        let mut buf = [0u8; DIGITS_CAP];
+        let digits = self.rounded(upper_half)?.decimal_into(&mut buf);
+        Some(crate::format::decimal_from_digits(
+            negative, digits, self.exp,
+        ))
+    }
+
+    fn rounded(&self, upper_half: bool) -> Option<Buf> {
+        if !upper_half {
+            return Some(self.m);
+        }
+        let up = self.m.add(&Buf::small(1))?;
+        (up.cmp(&Buf::pow10(self.digits)?) == Ordering::Less).then_some(up)
     }
 }
 
@@ -1193,6 +1215,21 @@ impl<const N: usize> FixedBall<N> {
     /// `F - R > 1/2` and `F + R < 1`. Each is tested with a margin of `2^-40`, far above
     /// the `f64` roundings of these sums of numbers below 2 (at most `2^-52` each).
     pub fn decimal_digits(&self, digits: usize) -> Option<DecimalDigits> {
+        let (cell, negative, upper_half) = self.settled_cell(digits)?;
+        cell.digits(negative, upper_half)
+    }
+
+    /// The decimal string of [`FixedBall::decimal_digits`] as
+    /// [`crate::format::decimal_from_digits`] prints it (what [`crate::proved`] returns),
+    /// built without the intermediate digit string.
+    pub fn decimal(&self, digits: usize) -> Option<String> {
+        let (cell, negative, upper_half) = self.settled_cell(digits)?;
+        cell.decimal(negative, upper_half)
+    }
+
+    /// The grid cell, sign and half that settle the digits (see
+    /// [`FixedBall::decimal_digits`]).
+    fn settled_cell(&self, digits: usize) -> Option<(GridCell, bool, bool)> {
         const MARGIN: f64 = 1.0 / 1_099_511_627_776.0; // 2^-40
         let (mid, rad) = (self.mid().value?, self.rad());
         if !(rad >= 0.0 && rad.is_finite()) {
@@ -1209,7 +1246,7 @@ impl<const N: usize> FixedBall<N> {
         } else {
             return None;
         };
-        cell.digits(mid.neg, upper_half)
+        Some((cell, mid.neg, upper_half))
     }
 }
 
