@@ -10,6 +10,7 @@ use crate::flow::Quantity;
 use crate::format::{decimal_from_digits, exact_rational, round_significant, terminating_digits};
 use crate::models::Model;
 use crate::scalar::{Exact, FixedBall, FixedInterval, Interval, Real, SmallExact};
+use core::sync::atomic::{AtomicUsize, Ordering as AtomicOrdering};
 use rug::float::Round;
 use rug::{Float, Rational};
 
@@ -328,7 +329,10 @@ pub fn prove_decimal_mpfr<F: Formula>(formula: &F, digits: usize) -> Result<Stri
     prove(formula, digits).map(|p| p.decimal)
 }
 
-/// `f` over `items` on all available cores, in order; the first error wins.
+/// `f` over `items` on all available cores, in order; the first error (in the order
+/// of `items`) wins. The calling thread works too, and the items are handed out in
+/// chunks of [`PARALLEL_CHUNK`] from a shared counter, so a core that runs slowly (a
+/// busy or shared one) takes fewer chunks instead of holding up a fixed half.
 fn parallel_map<F: Sync, T: Send>(
     items: &[F],
     f: impl Fn(&F) -> Result<T, Error> + Sync,
@@ -336,31 +340,40 @@ fn parallel_map<F: Sync, T: Send>(
     let workers = std::thread::available_parallelism()
         .map(|n| n.get())
         .unwrap_or(1)
-        .min(items.len().max(1));
+        .min(items.len().div_ceil(PARALLEL_CHUNK));
     if workers <= 1 {
         return items.iter().map(&f).collect();
     }
-    let chunk = items.len().div_ceil(workers);
-    let f = &f;
-    std::thread::scope(|s| {
-        // The first chunk on this thread, the others on spawned ones.
-        let mut parts = items.chunks(chunk);
-        let first = parts.next().unwrap_or_default();
-        let handles: Vec<_> = parts
-            .map(|part| s.spawn(move || part.iter().map(f).collect::<Vec<_>>()))
-            .collect();
-        let mut out = Vec::with_capacity(items.len());
-        for v in first.iter().map(f) {
-            out.push(v?);
-        }
-        for h in handles {
-            for v in h.join().expect("a proving thread panicked") {
-                out.push(v?);
+    let next = AtomicUsize::new(0);
+    let work = || {
+        let mut done = Vec::new();
+        loop {
+            let start = next.fetch_add(PARALLEL_CHUNK, AtomicOrdering::Relaxed);
+            if start >= items.len() {
+                return done;
             }
+            let end = (start + PARALLEL_CHUNK).min(items.len());
+            done.push((start, items[start..end].iter().map(&f).collect::<Vec<_>>()));
         }
-        Ok(out)
-    })
+    };
+    let mut parts = std::thread::scope(|s| {
+        let handles: Vec<_> = (1..workers).map(|_| s.spawn(work)).collect();
+        let mut parts = work();
+        for h in handles {
+            parts.extend(h.join().expect("a proving thread panicked"));
+        }
+        parts
+    });
+    parts.sort_unstable_by_key(|(start, _)| *start);
+    let mut out = Vec::with_capacity(items.len());
+    for v in parts.into_iter().flat_map(|(_, chunk)| chunk) {
+        out.push(v?);
+    }
+    Ok(out)
 }
+
+/// The items [`parallel_map`] hands out at a time.
+const PARALLEL_CHUNK: usize = 8;
 
 /// Proves every formula of `formulas` (see [`prove`]), on all available cores, in order.
 ///
@@ -471,4 +484,32 @@ pub fn check_exact_inputs(model: Model, rho: &Rational, p: &Rational) -> Result<
 /// [`Error::OutOfRange`] or [`Error::RuleCondition`], naming the value exactly.
 pub fn check_exact_p(model: Model, p: &Rational) -> Result<(), Error> {
     model.check_exact_p(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn parallel_map_keeps_the_order_and_reports_the_first_error_in_it() {
+        // 1001 items: more chunks than cores on any machine this runs on, and a last
+        // chunk that is not full.
+        let items: Vec<u64> = (0..1001).collect();
+        let squares = parallel_map(&items, |&i| Ok(i * i)).expect("no error");
+        assert_eq!(squares, items.iter().map(|i| i * i).collect::<Vec<_>>());
+        // Errors at items 700 and 300: the one at 300 is reported, whichever thread
+        // met it first.
+        let err = parallel_map(&items, |&i| match i {
+            300 | 700 => Err(Error::Unsupported {
+                reason: format!("item {i}"),
+            }),
+            _ => Ok(i),
+        })
+        .unwrap_err();
+        assert!(err.to_string().contains("item 300"), "{err}");
+        assert_eq!(
+            parallel_map(&items[..0], |&i| Ok(i)).expect("empty"),
+            Vec::<u64>::new()
+        );
+    }
 }
