@@ -480,6 +480,30 @@ mod tests {
     }
 
     #[test]
+    fn a_product_with_a_zero_midpoint_is_a_small_ball_around_zero() {
+        // 0.5 + 0 carries a rounding radius (the rule adds eta |Z|) though its midpoint is
+        // exactly 0.5; minus the exact 0.5 its midpoint is exactly 0 with that radius.
+        // The product of two such is 0 within the product of the radii (plus the 2^-1022
+        // floor), not undecided as a product that underflowed would be.
+        let half = Ball::<Dd>::exact(0.5);
+        let zero = (half + Ball::exact(0.0)) - half;
+        assert_eq!(dd(&zero), (0.0, 0.0));
+        assert!(zero.rad() > 0.0 && zero.rad() < 1e-30, "{}", zero.rad());
+        let sq = zero * zero;
+        assert_eq!(dd(&sq), (0.0, 0.0));
+        assert!(
+            sq.rad() <= 2.0 * zero.rad() * zero.rad() + f64::MIN_POSITIVE,
+            "{}",
+            sq.rad()
+        );
+        let scaled = zero * Ball::exact(3.0);
+        assert!(scaled.rad() >= 3.0 * zero.rad() && scaled.rad() < 4.0 * zero.rad());
+        // A true underflow of non-zero midpoints stays undecided.
+        let tiny = Ball::<f64>::exact(1e-200) + Ball::exact(0.0);
+        assert!(!(tiny * tiny).rad().is_finite());
+    }
+
+    #[test]
     fn an_inexact_cancellation_is_undecided() {
         // (1/3) * 3 - 1: the midpoints cancel to 0 or about 1e-33; the radius (about
         // 16 u^2) covers the unknown true residual, so the sign is unknown, not 0.
