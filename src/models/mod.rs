@@ -350,11 +350,11 @@ impl RingRule {
     /// # Errors
     /// [`Error::OutOfRange`] or [`Error::RuleCondition`], naming the value exactly.
     pub fn check_exact_p<P: ExactProb + ?Sized>(self, p: &P) -> Result<(), Error> {
-        let text = p.text();
         if !p.in_unit_interval() {
-            return Err(Error::out_of_range("p", text, "(0, 1]"));
+            return Err(Error::out_of_range("p", p.text(), "(0, 1]"));
         }
-        self.check_p_condition(p.is_one(), &|| text.clone())
+        // The text is formatted only for an error message (as in `check_p`).
+        self.check_p_condition(p.is_one(), &|| p.text())
     }
 
     /// Checks an `f64` `p`: in (0, 1], and the rule's own condition
