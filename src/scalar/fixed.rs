@@ -2014,6 +2014,27 @@ mod tests {
     }
 
     #[test]
+    fn decimal_strings_of_any_buffer_match_gmp() {
+        // Every size up to the full buffer (2^512 - 1: 155 digits, 18 passes of nine),
+        // and the powers of ten (one digit then zeros).
+        let mut rng = Pcg64::seed_from_u64(37);
+        for n in 0..=CAP {
+            let mut limbs = [u64::MAX; CAP];
+            if n < CAP {
+                limbs.iter_mut().for_each(|l| *l = rng.random());
+            }
+            let b = Buf::from_limbs(&limbs[..n.max(1)]);
+            let want = Integer::from_digits(&b.l[..b.n.max(1)], rug::integer::Order::Lsf);
+            assert_eq!(b.decimal_string(), want.to_string(), "{n} limbs");
+        }
+        for k in [0u64, 1, 9, 18, 19, 40, 120] {
+            let want = Integer::from(Integer::u_pow_u(10, k as u32)).to_string();
+            assert_eq!(Buf::pow10(k).expect("fits").decimal_string(), want);
+        }
+        assert_eq!(Buf::zero().decimal_string(), "0");
+    }
+
+    #[test]
     fn far_apart_operands_round_outward() {
         let one = F3::from_f64(1.0);
         let tiny = F3::from_f64(2f64.powi(-300));
