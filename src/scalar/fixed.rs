@@ -706,9 +706,10 @@ impl<const N: usize> Dyadic<N> {
             let mut rem = 0u64;
             for i in (0..x.n).rev() {
                 let (hi, lo) = (x.l[i] >> 32, x.l[i] & 0xffff_ffff);
-                let cur = (rem << 32) | hi;
+                // `+` where `|` would do the same (the low 32 bits are free).
+                let cur = (rem << 32) + hi;
                 let (qh, r) = (cur / d, cur % d);
-                let cur = (r << 32) | lo;
+                let cur = (r << 32) + lo;
                 let (ql, r) = (cur / d, cur % d);
                 q.l[i] = (qh << 32) | ql;
                 rem = r;
@@ -1734,7 +1735,7 @@ mod tests {
 
     type F3 = FixedInterval<3>;
 
-    fn exact(d: &Dyadic<3>) -> Rational {
+    fn exact<const M: usize>(d: &Dyadic<M>) -> Rational {
         let mut m = Integer::new();
         for &limb in d.m.iter().rev() {
             m <<= 64;
@@ -2011,6 +2012,42 @@ mod tests {
         );
         // Undecided: no digits.
         assert_eq!(FixedBall::<3>::undecided().decimal_digits(5), None);
+    }
+
+    #[test]
+    fn two_limb_quotients_and_roots_enclose_the_exact_values() {
+        // The 128-bit variant has its own limb positions in the Newton starts
+        // (`top_dd`, `scaled_dd`): quotients and roots enclose the exact value within
+        // 16 of its ulps (2^-127 relative), and are decided.
+        let mut rng = Pcg64::seed_from_u64(41);
+        let two = |d: Dyadic<3>| Dyadic::<2> {
+            neg: d.neg,
+            exp: d.exp + 64,
+            m: [d.m[1], d.m[2]],
+        };
+        let point2 = |d: Dyadic<2>| FixedInterval::<2> { ends: Some((d, d)) };
+        let within = |x: &FixedInterval<2>, v: &Rational| {
+            let (lo, hi) = x.ends.expect("decided");
+            let (lo, hi) = (exact(&lo), exact(&hi));
+            let width = Rational::from(&hi - &lo);
+            let bound =
+                Rational::from(v.abs_ref()) * Rational::from((16, Integer::from(1) << 127u32));
+            lo <= *v && *v <= hi && width <= bound
+        };
+        for _ in 0..5_000 {
+            let (a, b) = (two(random_dyadic(&mut rng)), two(random_dyadic(&mut rng)));
+            let q = Rational::from(&exact(&a) / &exact(&b));
+            assert!(within(&(point2(a) / &point2(b)), &q), "{a:?} / {b:?}");
+            let pos = Dyadic { neg: false, ..a };
+            let root = point2(pos).sqrt();
+            let (lo, hi) = root.ends.expect("decided");
+            let (lo, hi, qa) = (exact(&lo), exact(&hi), exact(&pos));
+            assert!(Rational::from(lo.square_ref()) <= qa && qa <= Rational::from(hi.square_ref()));
+            assert!(
+                Rational::from(&hi - &lo) * (Integer::from(1) << 123u32) <= hi,
+                "sqrt {pos:?}"
+            );
+        }
     }
 
     #[test]
