@@ -805,10 +805,12 @@ impl<const N: usize> Dyadic<N> {
         if a.is_zero() {
             return Some(Dyadic::ZERO);
         }
-        let q = Dyadic::mul(&Dyadic { neg: false, ..*a }, y, false)?;
+        // The candidate |a| y (div_checked reads its magnitude only).
+        let q = Dyadic::mul(a, y, false)?;
         Dyadic::div_checked(a, b, &q, up, margin, false)
     }
-    /// The quotient `a / b` (`a != 0`) from a candidate `q` of its magnitude: `q` moved
+    /// The quotient `a / b` (`a != 0`) from a candidate `q` of its magnitude (the sign
+    /// of `q` is not read): `q` moved
     /// `margin` ulps outward, then checked exactly and stepped outward 1 ulp at a time (at
     /// most [`MAX_STEPS`]) until the check holds. With `near` (and the magnitude rounded
     /// down) also the exact check that `|Q| + NEAR_ULPS` ulps is at least `|a / b|`, so
@@ -1109,7 +1111,8 @@ impl<const N: usize> FixedInterval<N> {
     /// the caller decides by other means.
     pub fn decimal_digits(&self, digits: usize) -> Option<DecimalDigits> {
         let (lo, hi) = self.ends?;
-        if lo.is_zero() || hi.is_zero() || lo.neg != hi.neg {
+        // Ends of one sign (an end at 0 has no grid cell: `GridCell::of` refuses it).
+        if lo.neg != hi.neg {
             return None;
         }
         let negative = lo.neg;
@@ -2048,6 +2051,61 @@ mod tests {
                 "sqrt {pos:?}"
             );
         }
+    }
+
+    #[test]
+    fn a_midpoint_quotient_or_root_far_from_its_candidate_is_refused() {
+        // The ball's midpoint trusts a quotient or root only within NEAR_ULPS + 1 ulps:
+        // a candidate 2^-50 (relative) below the value (2^-40 for the root) passes the
+        // one-sided check (it is a lower bound) but not the near one, and is refused; a
+        // good one is accepted.
+        let (a, b) = (
+            point(random_dyadic(&mut Pcg64::seed_from_u64(43))),
+            F3::from_f64(3.0),
+        );
+        let (a, b) = (a.ends.expect("point").0, b.ends.expect("point").0);
+        let good = Dyadic::quotient_approx(&a, &b).expect("approx");
+        let low = Dyadic::mul(
+            &good,
+            &Dyadic::from_f64(1.0 - 2f64.powi(-50)).expect("f64"),
+            false,
+        )
+        .expect("product");
+        assert!(Dyadic::div_checked(&a, &b, &good, a.neg, MARGIN, true).is_some());
+        assert!(Dyadic::div_checked(&a, &b, &low, a.neg, MARGIN, false).is_some());
+        assert_eq!(Dyadic::div_checked(&a, &b, &low, a.neg, MARGIN, true), None);
+        // A midpoint rounded up is not what the near check is for: refused.
+        assert_eq!(
+            Dyadic::div_checked(&a, &b, &good, !a.neg, MARGIN, true),
+            None
+        );
+        let pos = Dyadic { neg: false, ..a };
+        let root = Dyadic::root_approx(&pos).expect("approx");
+        let shrink = Dyadic::from_f64(1.0 - 2f64.powi(-40)).expect("f64");
+        let low_root = Dyadic::mul(&root, &shrink, false).expect("product");
+        assert!(Dyadic::sqrt_checked(&pos, &root, false, MARGIN, true).is_some());
+        assert!(Dyadic::sqrt_checked(&pos, &low_root, false, MARGIN, false).is_some());
+        assert_eq!(
+            Dyadic::sqrt_checked(&pos, &low_root, false, MARGIN, true),
+            None
+        );
+        assert_eq!(Dyadic::sqrt_checked(&pos, &root, true, MARGIN, true), None);
+    }
+
+    #[test]
+    fn leading_f64s_underflow_to_zero_and_overflow_to_infinity() {
+        // 10^-300 squared (10^-600) and 10^300 squared (10^600) are far outside f64:
+        // their leading f64 is 0 and infinity, of the right sign; 2^-1074 is exact.
+        let tiny = F3::from_f64(1e-300) * &F3::from_f64(-1e-300);
+        let (lo, hi) = tiny.ends_f64().expect("decided");
+        assert!(lo == 0.0 && hi == 0.0 && lo.is_sign_negative(), "{lo} {hi}");
+        let huge = F3::from_f64(1e300) * &F3::from_f64(1e300);
+        assert_eq!(huge.ends_f64(), Some((f64::INFINITY, f64::INFINITY)));
+        let least = F3::from_f64(f64::from_bits(1));
+        assert_eq!(
+            least.ends_f64(),
+            Some((f64::from_bits(1), f64::from_bits(1)))
+        );
     }
 
     #[test]
