@@ -1305,10 +1305,6 @@ pub struct FixedMid<const N: usize> {
     lead: f64,
 }
 
-/// `1 + 2^-50`: turns an `f64` rounded to nearest (relative error at most `2^-53`) into
-/// an upper bound of a non-negative value.
-const RAD_UP: f64 = 1.0 + 1.0 / 1_125_899_906_842_624.0;
-
 /// A midpoint-radius enclosure with a `64 N`-bit midpoint ([`FixedMid`]) and an `f64`
 /// radius, propagated by [`Ball`]'s rules: one midpoint operation per operation where
 /// [`FixedInterval`] takes one per end (the proved tables' first evaluation, issue 17
@@ -1436,8 +1432,8 @@ impl<const N: usize> FixedBall<N> {
             let rad = if lo == hi {
                 0.0
             } else {
-                // The width to nearest, then a factor 1 + 2^-50 up: above it.
-                Dyadic::add(&hi, &lo.negate(), true)?.to_f64() * RAD_UP
+                // The width to nearest, then the next f64 up: above it.
+                Dyadic::add(&hi, &lo.negate(), true)?.to_f64().next_up()
             };
             Some(Ball::with_radius(FixedMid::new(Some(lo)), rad))
         });
@@ -2015,6 +2011,36 @@ mod tests {
         );
         // Undecided: no digits.
         assert_eq!(FixedBall::<3>::undecided().decimal_digits(5), None);
+        // `decimal` prints what `decimal_digits` settles, as `format` does.
+        for (neg, n, d, digits) in [
+            (false, 1u128, 3u128, 40),
+            (true, 2, 3, 12),
+            (false, 22, 7, 17),
+        ] {
+            let ball = FixedBall::<3>::from_ratio(neg, n, d);
+            let want = ball
+                .decimal_digits(digits)
+                .map(|d| crate::format::decimal_from_digits(d.negative, &d.digits, d.exp));
+            assert!(want.is_some());
+            assert_eq!(ball.decimal(digits), want);
+        }
+        assert_eq!(FixedBall::<3>::from_ratio(false, 1, 8).decimal(3), None);
+        // A value near 10^42 at 48 digits: its grid has fewer than 53 fraction bits below
+        // the point (the short branch of the fraction): 10^42 + 1/3 is 1000...000.33333.
+        let e21 = FixedBall::<3>::exact(1e21); // 2^21 5^21, exact in f64
+        let big = e21 * &e21 + &FixedBall::<3>::from_ratio(false, 1, 3);
+        let d = big.decimal_digits(48).expect("settled");
+        assert_eq!(d.exp, 43);
+        assert_eq!(d.digits, format!("1{}33333", "0".repeat(42)));
+        assert_eq!(big.to_interval().decimal_digits(48), Some(d));
+        // 2^166 + 1/3 at 55 digits: 25 fraction bits (2^166 from Python's exact integers).
+        let huge = FixedBall::<3>::exact(2f64.powi(166)) + &FixedBall::<3>::from_ratio(false, 1, 3);
+        let d = huge.decimal_digits(55).expect("settled");
+        assert_eq!(d.exp, 50);
+        assert_eq!(
+            d.digits,
+            "93536104789177786765035829293842113257979682750464".to_owned() + "33333"
+        );
     }
 
     #[test]
