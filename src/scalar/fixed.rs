@@ -699,10 +699,10 @@ impl<const N: usize> Dyadic<N> {
         let s = (Self::BITS + bd + 1).saturating_sub(bn);
         let x = Buf::from_limbs(&[n as u64, (n >> 64) as u64]).shl(s)?;
         let mut q = Buf::zero();
-        let inexact = if d < 1 << 32 {
+        let inexact = if let Ok(d) = u32::try_from(d) {
             // In 32-bit halves with 64-bit division (a machine instruction, where a
             // 128-bit one is a library call).
-            let d = d as u32 as u64;
+            let d = u64::from(d);
             let mut rem = 0u64;
             for i in (0..x.n).rev() {
                 let (hi, lo) = (x.l[i] >> 32, x.l[i] & 0xffff_ffff);
@@ -1487,45 +1487,7 @@ fn iv_sub<const N: usize>(a: FixedInterval<N>, b: &FixedInterval<N>) -> FixedInt
     iv_add(a, &-*b)
 }
 
-/// `2^k` when the interval is the point `+-2^k`, with its sign (`true`: negative).
-fn power_of_two<const N: usize>(x: &FixedInterval<N>) -> Option<(bool, i64)> {
-    let (lo, hi) = x.ends?;
-    let top = 1u64 << 63;
-    let is_power = lo == hi && lo.m[N - 1] == top && lo.m[..N - 1].iter().all(|&l| l == 0);
-    is_power.then_some((lo.neg, lo.exp + Dyadic::<N>::BITS as i64 - 1))
-}
-
-/// `a 2^k` (negated when `neg`): exact, a shift of both ends' exponents.
-fn scaled_by_power_of_two<const N: usize>(
-    a: FixedInterval<N>,
-    neg: bool,
-    k: i64,
-) -> FixedInterval<N> {
-    let ends = a.ends.and_then(|(lo, hi)| {
-        let shift = |d: Dyadic<N>| {
-            let d = if neg { d.negate() } else { d };
-            if d.is_zero() {
-                return Some(d);
-            }
-            let exp = d.exp + k;
-            (-EXP_LIMIT..=EXP_LIMIT)
-                .contains(&exp)
-                .then_some(Dyadic { exp, ..d })
-        };
-        let (lo, hi) = if neg { (hi, lo) } else { (lo, hi) };
-        Some((shift(lo)?, shift(hi)?))
-    });
-    FixedInterval::of(ends)
-}
-
 fn iv_mul<const N: usize>(a: FixedInterval<N>, b: &FixedInterval<N>) -> FixedInterval<N> {
-    // A factor +-2^k (the formulas' `int(2)`, `int(4)`) only shifts exponents: exact.
-    if let Some((neg, k)) = power_of_two(b) {
-        return scaled_by_power_of_two(a, neg, k);
-    }
-    if let Some((neg, k)) = power_of_two(&a) {
-        return scaled_by_power_of_two(*b, neg, k);
-    }
     let ends = (|| {
         let ((al, ah), (bl, bh)) = (a.ends?, b.ends?);
         if !al.neg && !bl.neg {
@@ -1968,12 +1930,23 @@ mod tests {
             assert_eq!(b.rad(), 0.0);
             assert!(ball_encloses(&b, &Rational::from((n, d)), 0));
         }
-        let big = (1u128 << 100) + 7;
-        for (neg, n, d) in [(false, 1u128, 3u128), (true, 9, 10), (false, 5, big)] {
+        // Denominators below 2^32 (32-bit halves), below 2^64 and beyond (the interval's
+        // division): below 2^64 the radius is exactly one ulp of the midpoint.
+        let (mid64, big) = ((1u128 << 40) + 1, (1u128 << 100) + 7);
+        for (neg, n, d) in [
+            (false, 1u128, 3u128),
+            (true, 9, 10),
+            (false, 7, mid64),
+            (false, 5, big),
+        ] {
             let b = FixedBall::<3>::from_ratio(neg, n, d);
             let v = Rational::from((n, d)) * if neg { -1 } else { 1 };
             assert!(b.rad() > 0.0, "{n}/{d}");
             assert!(ball_encloses(&b, &v, 32), "{n}/{d}");
+            if d < 1 << 64 {
+                let ulp = 2f64.powi(b.mid().value.expect("decided").exp as i32);
+                assert_eq!(b.rad(), ulp, "{n}/{d}");
+            }
         }
         assert!(!FixedBall::<3>::from_ratio(false, 1, 0).rad().is_finite());
     }
