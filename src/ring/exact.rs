@@ -30,6 +30,11 @@ pub const EXACT_FALLBACK_MAX_L: u64 = 1_000_000;
 /// How many precision doublings the enclosure gets before the exact fallback.
 const DOUBLINGS: u32 = 3;
 
+/// The last precision tried from `start`: `start 2^DOUBLINGS`.
+fn ceiling(start: u32) -> u32 {
+    start << DOUBLINGS
+}
+
 /// How the exact flow of one ring is known.
 enum Known {
     /// `N = 0` or `N = L`: nothing moves.
@@ -160,12 +165,12 @@ impl RingFlow {
             return Ok(from_exact_rational(q, digits));
         }
         let start = start_bits(digits, self.l);
-        if let Some(v) = ziv_until(digits, start, start << DOUBLINGS, |b| self.enclose(b))? {
+        if let Some(v) = ziv_until(digits, start, ceiling(start), |b| self.enclose(b))? {
             return Ok(v);
         }
         self.rational_fallback()
             .map(|q| from_exact_rational(q, digits))
-            .ok_or_else(|| self.undecided(start << DOUBLINGS))
+            .ok_or_else(|| self.undecided(start))
     }
 
     /// The `f64` nearest to `J` (ties to even), exact first.
@@ -178,7 +183,7 @@ impl RingFlow {
             return Ok(nearest_f64(&q));
         }
         let start = start_bits(17, self.l);
-        let decided = precision_loop(start, start << DOUBLINGS, |bits| {
+        let decided = precision_loop(start, ceiling(start), |bits| {
             let (lo, hi) = self.enclose(bits);
             let (a, b) = (lo.to_f64(), hi.to_f64());
             (a == b).then_some(a)
@@ -188,11 +193,13 @@ impl RingFlow {
         }
         self.rational_fallback()
             .map(|q| nearest_f64(&q))
-            .ok_or_else(|| self.undecided(start << DOUBLINGS))
+            .ok_or_else(|| self.undecided(start))
     }
 
     /// `J - J_inf(N/L)`, the finite-ring flow minus the limit law of `model` at the same
-    /// density, to `digits` proved digits, exact first.
+    /// density, to `digits` proved digits, exact first; without the exact fraction its
+    /// enclosure starts at [`start_bits`]` + 32` bits (32 guard bits for the cancellation
+    /// of two close values).
     ///
     /// # Errors
     /// As [`RingFlow::proved`].
@@ -229,16 +236,19 @@ impl RingFlow {
             let d = j - &limit;
             (d.lo().clone(), d.hi().clone())
         };
-        if let Some(v) = ziv_until(digits, start, start << DOUBLINGS, enclose)? {
+        if let Some(v) = ziv_until(digits, start, ceiling(start), enclose)? {
             return Ok(v);
         }
         match self.rational_fallback() {
             Some(q) => exact(q),
-            None => Err(self.undecided(start << DOUBLINGS)),
+            None => Err(self.undecided(start)),
         }
     }
 
-    fn undecided(&self, bits: u32) -> Error {
+    /// The error of a value that the enclosures from `start` bits up to
+    /// [`ceiling`]`(start)` did not decide and no exact fraction settles.
+    fn undecided(&self, start: u32) -> Error {
+        let bits = ceiling(start);
         Error::Unsupported {
             reason: format!(
                 "the {} flow at L = {} lies within 2^-{bits} of a rounding boundary, and its exact fraction is computed only up to L = {EXACT_FALLBACK_MAX_L}",

@@ -126,7 +126,11 @@ fn check_decimal(rule: RingRule, l: u64, n: u64, p: &Rational) -> Result<(), Err
 }
 
 #[cfg(feature = "mpfr")]
-/// The starting precision for `digits` proved digits of a sum of about `l` terms.
+/// The starting precision for `digits` proved digits of a sum of about `l` terms:
+/// `floor(digits log2 10) + 2 bit_length(L) + 24` bits (the digits' own bits, twice the
+/// bits of `L` for the rounding error of about `L` terms, which grows like `L 2^-bits`
+/// relative, and 24 guard bits), so that a value not within about `2^-24` of a rounding
+/// boundary is decided in one pass ([`RingFlow::proved`] reports the precision used).
 pub fn start_bits(digits: usize, l: u64) -> u32 {
     (digits as f64 * core::f64::consts::LOG2_10) as u32 + 2 * (64 - l.leading_zeros()) + 24
 }
