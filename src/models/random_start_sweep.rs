@@ -112,4 +112,23 @@ mod tests {
         assert_eq!(order::<Backward>(2, 5).collect::<Vec<_>>(), [2, 1, 0, 4, 3]);
         assert_eq!(order::<Forward>(2, 5).collect::<Vec<_>>(), [2, 3, 4, 0, 1]);
     }
+
+    #[test]
+    fn without_an_exact_sampler_both_burn_ins_are_ten_kpz_relaxation_times() {
+        // No exact sampler (the measure is not uniform): the lattice and a simulator
+        // both start uniform and burn in 10 ceil(L^1.5) steps (DESIGN.md 2.4,
+        // "Relaxation"). By hand: L = 10, 10 ceil(31.62) = 320; L = 50,
+        // 10 ceil(353.55) = 3540.
+        use crate::models::RingRule;
+        for rule in [RingRule::BackwardSweepRandom, RingRule::ForwardSweepRandom] {
+            for (l, n, steps) in [(10, 3, 320), (50, 20, 3540)] {
+                assert_eq!(rule.burn_in(l, n).unwrap(), steps, "{rule} L = {l}");
+                assert_eq!(
+                    rule.uniform_start_burn_in(l, n).unwrap(),
+                    steps,
+                    "{rule} L = {l}"
+                );
+            }
+        }
+    }
 }
