@@ -440,8 +440,7 @@ fn beyond_the_exact_fallback_ties_are_reported_and_other_values_decided() {
     // bits (by hand), three doublings: 552.
     let err = f
         .proved(1)
-        .err()
-        .expect("a tie beyond the fallback")
+        .expect_err("a tie beyond the fallback")
         .to_string();
     assert!(
         err.contains("within 2^-552 of a rounding boundary") && err.contains("L = 2000000"),
@@ -476,14 +475,10 @@ fn the_solvers_take_rings_up_to_their_limits_and_name_the_one_beyond() {
             c.flow
         );
     }
-    let err = pure::solve(RingRule::Rule184, 13, 5, &one)
-        .err()
-        .expect("L = 13");
+    let err = pure::solve(RingRule::Rule184, 13, 5, &one).expect_err("L = 13");
     let err = err.to_string();
     assert!(err.contains("L <= 12") && err.contains("L = 13"), "{err}");
-    let err = solver::solve(RingRule::Rule184, 13, 5, &q(1, 1))
-        .err()
-        .expect("L = 13");
+    let err = solver::solve(RingRule::Rule184, 13, 5, &q(1, 1)).expect_err("L = 13");
     let err = err.to_string();
     assert!(err.contains("L <= 12") && err.contains("L = 13"), "{err}");
     // A rule without a closed form: the pure path solves it up to SOLVED_MAX_L = 10, as
@@ -500,9 +495,7 @@ fn the_solvers_take_rings_up_to_their_limits_and_name_the_one_beyond() {
         "{e} vs {}",
         exact.to_f64()
     );
-    let err = pure::flow_enclosure(RingRule::Shuffled, 11, 5, &half)
-        .err()
-        .expect("L = 11");
+    let err = pure::flow_enclosure(RingRule::Shuffled, 11, 5, &half).expect_err("L = 11");
     let err = err.to_string();
     assert!(err.contains("L <= 10") && err.contains("L = 11"), "{err}");
 }
