@@ -1293,7 +1293,7 @@ fn scaled_floor<const N: usize>(x: &Dyadic<N>, k: u64) -> Option<(Buf, Frac, f64
 /// The midpoint of a [`FixedBall`]: a `64 N`-bit dyadic (`None` once an exponent left
 /// the range or a quotient or root failed its check). Each operation rounds toward
 /// `-inf` (`+`, `-`, `*`: within 1 ulp), or is a quotient or root rounded down whose
-/// distance to the exact value is checked exactly ([`NEAR_ULPS`]): within
+/// distance to the exact value is checked exactly (`NEAR_ULPS`): within
 /// `NEAR_ULPS + 1 = 17` ulps. An ulp of a normalised mantissa is at most
 /// `2^-(64N-1)` of the value, so every operation's relative error is below
 /// `17 2^-(64N-1) < 2^-(64N-6)` = [`Mid::ETA`] (`2^-186` at `N = 3`).
