@@ -3,6 +3,9 @@
 //! of the proved reference (issue 17), and the naive forms show the cancellations the
 //! stable forms remove (so the report can tell them apart).
 
+// The accuracy report needs the proved reference (MPFR).
+#![cfg(feature = "mpfr")]
+
 use asep_oracle::accuracy::open::{measure_open, open_inputs, OpenFormula, OpenQuantity};
 use asep_oracle::accuracy::rounding::audit_open;
 use asep_oracle::models::open_law::OpenRule;

@@ -8,6 +8,9 @@
 //! alpha a correct simulator is falsely rejected with probability at most 1e-6 per
 //! certificate over the choice of seed.
 
+// The open-chain modules are built with the `mpfr` feature only.
+#![cfg(feature = "mpfr")]
+
 use asep_oracle::certify::open::{certify_open, OpenPoint, OpenReferenceLattice, OpenReplica};
 use asep_oracle::certify::{Budget, Certificate};
 use asep_oracle::lattice::open::OpenRates;

@@ -2,6 +2,9 @@
 //! solver's sizes and times, and the DEHP current's exact and decimal paths
 //! (DESIGN.md 2.8).
 
+// The open-chain modules are built with the `mpfr` feature only.
+#![cfg(feature = "mpfr")]
+
 use asep_oracle::lattice::open::OpenRates;
 use asep_oracle::models::open_law::OpenRule;
 use asep_oracle::open::{self, solver, Source};

@@ -1,6 +1,9 @@
 //! The open reference lattice: value stability (pinned outputs of the portable seeded
 //! generator) and the documented seed rule.
 
+// The open-chain modules are built with the `mpfr` feature only.
+#![cfg(feature = "mpfr")]
+
 use asep_oracle::lattice::open::{OpenChain, OpenCoins};
 use asep_oracle::lattice::{replica_rng, replica_seed};
 use asep_oracle::models::open_law::OpenRule;

@@ -1,6 +1,9 @@
 //! Open chains: the limit laws (phase diagram) against finite-L exact currents, the
 //! exact phase classification, and the generic scalar path (DESIGN.md 2.8).
 
+// The open-chain modules are built with the `mpfr` feature only.
+#![cfg(feature = "mpfr")]
+
 use asep_oracle::lattice::open::OpenRates;
 use asep_oracle::models::open_law::{OpenRule, Phase};
 use asep_oracle::open::phase::{phase_exact, prove_limit, LimitValue};
