@@ -1475,6 +1475,21 @@ fn min_max<const N: usize>(v: [Dyadic<N>; 4], want_min: bool) -> Dyadic<N> {
     r
 }
 
+/// `min` (`want = Less`) or `max` (`want = Greater`) end by end: both are monotone in
+/// each argument, so the ends of the result are those of the picked ends.
+fn pick_ends<const N: usize>(
+    a: FixedInterval<N>,
+    b: FixedInterval<N>,
+    want: Ordering,
+) -> FixedInterval<N> {
+    let pick = |x: Dyadic<N>, y: Dyadic<N>| if x.cmp_val(&y) == want { x } else { y };
+    FixedInterval::of(
+        a.ends
+            .zip(b.ends)
+            .map(|((al, ah), (bl, bh))| (pick(al, bl), pick(ah, bh))),
+    )
+}
+
 fn iv_add<const N: usize>(a: FixedInterval<N>, b: &FixedInterval<N>) -> FixedInterval<N> {
     let ends = (|| {
         let ((al, ah), (bl, bh)) = (a.ends?, b.ends?);
@@ -1607,40 +1622,10 @@ impl<const N: usize> Real for FixedInterval<N> {
         FixedInterval::of(ends)
     }
     fn min(self, other: Self) -> Self {
-        let ends = (|| {
-            let ((al, ah), (bl, bh)) = (self.ends?, other.ends?);
-            Some((
-                if al.cmp_val(&bl) == Ordering::Less {
-                    al
-                } else {
-                    bl
-                },
-                if ah.cmp_val(&bh) == Ordering::Less {
-                    ah
-                } else {
-                    bh
-                },
-            ))
-        })();
-        FixedInterval::of(ends)
+        pick_ends(self, other, Ordering::Less)
     }
     fn max(self, other: Self) -> Self {
-        let ends = (|| {
-            let ((al, ah), (bl, bh)) = (self.ends?, other.ends?);
-            Some((
-                if al.cmp_val(&bl) == Ordering::Greater {
-                    al
-                } else {
-                    bl
-                },
-                if ah.cmp_val(&bh) == Ordering::Greater {
-                    ah
-                } else {
-                    bh
-                },
-            ))
-        })();
-        FixedInterval::of(ends)
+        pick_ends(self, other, Ordering::Greater)
     }
     fn sign(&self) -> Option<Ordering> {
         let (lo, hi) = self.ends?;
