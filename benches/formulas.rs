@@ -7,16 +7,18 @@
 //!   the interval enclosure at 64, 256 and 4096 bits.
 //! - `proved_table`: `proved::prove` over a 101-point table of all columns (parallel,
 //!   p = 9/10, 40 digits): the stand-in for golden-table generation, and the in-process
-//!   counterpart of benches/mpmath_compare.sh; `..._decimals_*` is what `table` runs
-//!   (`proved::prove_decimal`), `..._decimals_mpfr_*` its MPFR path before issue 17
-//!   item 5 (`proved::prove_decimal_mpfr`), timed side by side.
+//!   counterpart of benches/mpmath_compare.sh; `..._rows_*` is what `table` runs
+//!   (`proved::prove_many_row_decimals`: `prove_decimal`'s path with a row's first ball
+//!   evaluated once), `..._decimals_*` each cell alone (`proved::prove_decimal`, what
+//!   `table` ran before), `..._decimals_mpfr_*` the MPFR path before issue 17 item 5
+//!   (`proved::prove_decimal_mpfr`), timed side by side.
 //!
 //! Run: `cargo bench --bench formulas` (about half a minute); read `docs/benchmarks.md`.
 
 use asep_oracle::accuracy::{enclosure, evaluate, judge, Form, Formula, REFERENCE_BITS};
 use asep_oracle::proved::{
     prove, prove_decimal, prove_decimal_mpfr, prove_many, prove_many_decimals,
-    prove_many_decimals_mpfr, QuantityAt,
+    prove_many_decimals_mpfr, prove_many_row_decimals, prove_row_decimals, QuantityAt, RowAt,
 };
 use asep_oracle::scalar::{Interval, Mpfr};
 use asep_oracle::{Calibration, Model, Quantity};
@@ -183,7 +185,7 @@ fn proved_table(c: &mut Criterion) {
     group.bench_function("parallel_p0.9_101x5_40digits_all_cores", |b| {
         b.iter(|| black_box(prove_many(black_box(&cells), 40).expect("proved")))
     });
-    // What `table` runs: the decimals only (same strings, checked), each cell by
+    // What `table` ran before the rows: the decimals only (same strings, checked), each cell by
     // `prove_decimal` (issue 17 item 5: the pure-Rust `FixedInterval` enclosure first,
     // `SmallExact` for the cells whose digits could terminate, MPFR only where neither
     // settles).
@@ -191,6 +193,28 @@ fn proved_table(c: &mut Criterion) {
     assert!(decimals.iter().zip(&many).all(|(d, p)| *d == p.decimal));
     group.bench_function("parallel_p0.9_101x5_40digits_decimals_all_cores", |b| {
         b.iter(|| black_box(prove_many_decimals(black_box(&cells), 40).expect("proved")))
+    });
+    // What `table` runs now: the same strings (checked), a row's cells from one ball
+    // evaluation of the row (`prove_many_row_decimals`).
+    let rows: Vec<RowAt> = (0..=100u64)
+        .map(|i| RowAt {
+            model: Model::Parallel,
+            calibration: Calibration::Linear,
+            rho: Rational::from((i, 100u64)),
+            p: p.clone(),
+        })
+        .collect();
+    let by_rows = prove_many_row_decimals(&rows, 40).expect("proved");
+    assert!(by_rows.iter().flatten().eq(decimals.iter()));
+    group.bench_function("parallel_p0.9_101x5_40digits_rows_all_cores", |b| {
+        b.iter(|| black_box(prove_many_row_decimals(black_box(&rows), 40).expect("proved")))
+    });
+    group.bench_function("parallel_p0.9_101x5_40digits_rows_one_thread", |b| {
+        b.iter(|| {
+            for row in &rows {
+                black_box(prove_row_decimals(black_box(row), 40).expect("proved"));
+            }
+        })
     });
     group.bench_function("parallel_p0.9_101x5_40digits_decimals_one_thread", |b| {
         b.iter(|| {

@@ -93,6 +93,29 @@ impl Quantity {
             }
         }
     }
+
+    /// Every column of [`Quantity::TABLE`] at once: the same values as
+    /// [`Quantity::eval`] of each, formed operation for operation as there (so bit for
+    /// bit the same in every `T`), with the calibrated density formed once and each
+    /// density's flow and velocity together ([`Model::flow_and_velocity`]: a shared
+    /// denominator once). The proved tables evaluate a row this way.
+    pub fn eval_table_row<T: Real, C: CalibrationFunction>(
+        model: Model,
+        calibration: &C,
+        rho: &T,
+        p: &T,
+    ) -> [T; 5] {
+        let calibrated = calibration.density(rho);
+        let (flow, velocity) = model.flow_and_velocity(&Density::of(rho), p);
+        let (flow_cal, velocity_cal) = model.flow_and_velocity(&calibrated, p);
+        [
+            calibrated.r,
+            flow,
+            velocity,
+            flow_cal,
+            velocity_cal * &calibration.f(rho),
+        ]
+    }
 }
 
 /// Checks `rho` (in [0, 1]) and `p` (per [`Model::check_p`]).
@@ -283,6 +306,52 @@ pub fn rho_rw<F: Ieee>(calibration: Calibration, rho_ca: F) -> Result<F, Error> 
 mod tests {
     use super::*;
     use crate::calibration::FnCalibration;
+
+    #[test]
+    fn a_table_row_is_its_columns_bit_for_bit() {
+        // User-visible: the proved tables evaluate a row's columns together
+        // (`eval_table_row`) and must print what each column's formula gives alone. The
+        // shared parts are formed by the same operations, so in f64 and f32 every value
+        // is the same bit for bit, for every rule and calibration, at the ends (where the
+        // guards of `Model::flow` and `Model::velocity` answer), tiny densities and p = 1.
+        fn each<T: Real + Copy + Into<f64>>(of: impl Fn(f64) -> T) {
+            let rhos = [0.0, 1.0, 0.5, 0.3, 0.999, 1e-30, 1.0 - 1e-9, 0.0199, 0.75];
+            for &model in Model::ALL {
+                let ps: &[f64] = if model.takes_p() {
+                    &[0.1, 0.5, 0.9, 1.0]
+                } else {
+                    &[1.0]
+                };
+                for calibration in Calibration::ALL {
+                    for &p in ps {
+                        for &rho in &rhos {
+                            let (rho, p) = (of(rho), of(p));
+                            let row = Quantity::eval_table_row(model, &calibration, &rho, &p);
+                            for (q, v) in Quantity::TABLE.into_iter().zip(row) {
+                                let alone: f64 = q.eval(model, &calibration, &rho, &p).into();
+                                let v: f64 = v.into();
+                                assert_eq!(
+                                    v.to_bits(),
+                                    alone.to_bits(),
+                                    "{model:?} {calibration:?} {q:?} rho={} p={}: {v} vs {alone}",
+                                    rho.into(),
+                                    p.into()
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        each(|x| x);
+        each(|x| x as f32);
+        // The guards: at rho = 1 both are 0, at rho = 0 the flow is 0 and the velocity
+        // the free-flow limit (parallel: 2p / (1 + sqrt(1)) = p; DESIGN.md 2.3).
+        let one = Density::of(&1.0);
+        assert_eq!(Model::Parallel.flow_and_velocity(&one, &0.9), (0.0, 0.0));
+        let zero = Density::of(&0.0);
+        assert_eq!(Model::Parallel.flow_and_velocity(&zero, &0.9), (0.0, 0.9));
+    }
 
     #[test]
     fn densities_outside_zero_one_are_named_errors() {

@@ -231,9 +231,23 @@ fn start_bits(digits: usize) -> u32 {
 pub fn prove_decimal<F: Formula>(formula: &F, digits: usize) -> Result<String, Error> {
     check_digits(digits)?;
     let fast = match digits {
-        0..=48 => fixed_decimal::<3, F>(formula, digits),
+        0..=FIXED_MAX_DIGITS => fixed_decimal::<3, F>(formula, digits),
         _ => None,
     };
+    settle_decimal(formula, digits, fast)
+}
+
+/// The most digits [`prove_decimal`] tries the 192-bit ball for (it carries about 57
+/// digits; beyond 48 the ball's radius seldom settles them).
+const FIXED_MAX_DIGITS: usize = 48;
+
+/// [`prove_decimal`] after its ball: `fast` is the ball's verdict (see
+/// [`fixed_decimal`]).
+fn settle_decimal<F: Formula>(
+    formula: &F,
+    digits: usize,
+    fast: Option<Result<String, ()>>,
+) -> Result<String, Error> {
     match fast {
         Some(Ok(decimal)) => Ok(decimal),
         // A decided enclosure that did not settle the digits: the value is on or near a
@@ -280,7 +294,14 @@ fn fixed_decimal<const N: usize, F: Formula>(
     formula: &F,
     digits: usize,
 ) -> Option<Result<String, ()>> {
-    let ball = formula.eval(&|q: &Rational| fixed_ball_of_rational::<N>(q));
+    ball_decimal(
+        &formula.eval(&|q: &Rational| fixed_ball_of_rational::<N>(q)),
+        digits,
+    )
+}
+
+/// The digits of a ball as [`fixed_decimal`] reports them.
+fn ball_decimal<const N: usize>(ball: &FixedBall<N>, digits: usize) -> Option<Result<String, ()>> {
     if !ball.rad().is_finite() {
         return None;
     }
@@ -431,6 +452,71 @@ impl Formula for QuantityAt {
             &lift(&self.p),
         )
     }
+}
+
+/// One row of a flow table: the columns [`Quantity::TABLE`] of a model and calibration
+/// at exact `(rho, p)`.
+#[derive(Clone, Debug)]
+pub struct RowAt {
+    /// The update rule.
+    pub model: Model,
+    /// The calibration.
+    pub calibration: Calibration,
+    /// `rho`, exactly.
+    pub rho: Rational,
+    /// `p`, exactly.
+    pub p: Rational,
+}
+
+impl RowAt {
+    /// The row's cell in column `quantity`.
+    pub fn cell(&self, quantity: Quantity) -> QuantityAt {
+        QuantityAt {
+            quantity,
+            model: self.model,
+            calibration: self.calibration,
+            rho: self.rho.clone(),
+            p: self.p.clone(),
+        }
+    }
+}
+
+/// The decimals of a row's cells, in the order of [`Quantity::TABLE`]: each the string
+/// [`prove_decimal`] gives for that cell ([`RowAt::cell`]), by the same path, with its
+/// first step shared: one [`FixedBall`] evaluation of the whole row
+/// ([`Quantity::eval_table_row`]: `rho` and `p` lifted once, the calibrated density and
+/// each density's denominator formed once; each cell's ball is the one
+/// [`prove_decimal`] computes for the cell alone, operation for operation). A cell the
+/// ball does not settle goes on alone, as in [`prove_decimal`].
+///
+/// # Errors
+/// As [`prove`].
+pub fn prove_row_decimals(row: &RowAt, digits: usize) -> Result<[String; 5], Error> {
+    check_digits(digits)?;
+    let balls = (digits <= FIXED_MAX_DIGITS).then(|| {
+        let (rho, p) = (
+            fixed_ball_of_rational::<3>(&row.rho),
+            fixed_ball_of_rational::<3>(&row.p),
+        );
+        Quantity::eval_table_row(row.model, &row.calibration, &rho, &p)
+    });
+    let mut out: [String; 5] = Default::default();
+    for (i, quantity) in Quantity::TABLE.into_iter().enumerate() {
+        out[i] = match balls.as_ref().and_then(|b| ball_decimal(&b[i], digits)) {
+            Some(Ok(decimal)) => decimal,
+            fast => settle_decimal(&row.cell(quantity), digits, fast)?,
+        };
+    }
+    Ok(out)
+}
+
+/// [`prove_row_decimals`] of every row, on all available cores, in order (what `table`
+/// runs).
+///
+/// # Errors
+/// The first error of any row.
+pub fn prove_many_row_decimals(rows: &[RowAt], digits: usize) -> Result<Vec<[String; 5]>, Error> {
+    parallel_map(rows, |row| prove_row_decimals(row, digits))
 }
 
 /// Which value of the closed-form maximum ([`crate::extrema::closed_form`]) to prove.

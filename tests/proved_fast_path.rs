@@ -13,6 +13,7 @@ use asep_oracle::proved::{
     fixed_ball_of_rational, fixed_of_rational, prove, prove_decimal, prove_decimal_mpfr, Formula,
 };
 use asep_oracle::proved::{prove_many_decimals, prove_many_decimals_mpfr};
+use asep_oracle::proved::{prove_many_row_decimals, prove_row_decimals, RowAt};
 use asep_oracle::proved::{ExtremumAt, ExtremumValue, QuantityAt};
 use asep_oracle::scalar::{FixedInterval, Real, SmallExact};
 use asep_oracle::{Calibration, Model, Quantity};
@@ -341,6 +342,56 @@ fn negative_inputs_keep_their_sign_on_both_fast_paths() {
     for f in [exact, repeating] {
         assert_eq!(prove_decimal(&f, 40), prove(&f, 40).map(|p| p.decimal));
         assert_eq!(prove_decimal(&f, 40), prove_decimal_mpfr(&f, 40));
+    }
+}
+
+#[test]
+fn a_row_proved_together_prints_each_cells_own_string() {
+    // `table` proves a row's cells from one ball evaluation of the whole row
+    // (`prove_row_decimals`); each string must be the one `prove_decimal` gives the cell
+    // alone (which the test above ties to `prove`), on every model and calibration, at
+    // adversarial and random densities, with and without the ball (more than 48 digits),
+    // and on many cores (`prove_many_row_decimals`) in order.
+    let mut rng = Pcg64::seed_from_u64(20_261_218);
+    let mut rows = Vec::new();
+    for &model in Model::ALL {
+        for calibration in Calibration::ALL {
+            for p in ps(model) {
+                let mut rhos = adversarial_rhos();
+                for _ in 0..3 {
+                    let d: u64 = rng.random_range(1..1_000_000);
+                    rhos.push(Rational::from((rng.random_range(0..=d), d)));
+                }
+                for rho in rhos {
+                    rows.push(RowAt {
+                        model,
+                        calibration,
+                        rho,
+                        p: p.clone(),
+                    });
+                }
+            }
+        }
+    }
+    for digits in [3, 17, 40, 48, 49] {
+        let together = prove_many_row_decimals(&rows, digits).expect("proved");
+        assert_eq!(together.len(), rows.len());
+        for (row, decimals) in rows.iter().zip(&together) {
+            for (quantity, decimal) in Quantity::TABLE.into_iter().zip(decimals) {
+                let alone = prove_decimal(&row.cell(quantity), digits).expect("proved");
+                assert_eq!(*decimal, alone, "{row:?} {quantity:?} {digits}");
+            }
+        }
+    }
+    // A bad digit count is the same named error as for one cell.
+    let row = &rows[0];
+    for digits in [0, asep_oracle::proved::MAX_DIGITS + 1] {
+        assert_eq!(
+            prove_row_decimals(row, digits).unwrap_err().to_string(),
+            prove_decimal(&row.cell(Quantity::FlowUncal), digits)
+                .unwrap_err()
+                .to_string()
+        );
     }
 }
 

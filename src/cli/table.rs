@@ -3,7 +3,7 @@
 use super::{Failure, Format, Table};
 use asep_oracle::format::exact_rational;
 use asep_oracle::proved::{
-    check_digits, check_exact_inputs, nearest_f32, nearest_f64, prove_many_decimals, QuantityAt,
+    check_digits, check_exact_inputs, nearest_f32, nearest_f64, prove_many_row_decimals, RowAt,
 };
 use asep_oracle::scalar::Ieee;
 use asep_oracle::{flow, Calibration, Model, Quantity};
@@ -147,13 +147,14 @@ pub fn run(args: Args) -> Result<(), Failure> {
     table.print(args.format)
 }
 
-/// Rows proved per call of [`prove_many_decimals`] (all cores share each batch).
+/// Rows proved per call of [`prove_many_row_decimals`] (all cores share each batch).
 const PROVED_ROWS_PER_BATCH: usize = 256;
 
-/// Rows with every digit proved, one per `rho`: each cell by
+/// Rows with every digit proved, one per `rho`: each cell by the path of
 /// [`asep_oracle::proved::prove_decimal`] (one enclosure where it settles the digits,
 /// the exact evaluation where they could be an exact terminating value, Ziv's loop
-/// otherwise; the same strings as the full `prove`), the cells of all rows on all cores.
+/// otherwise; the same strings as the full `prove`), the first enclosure of a row's
+/// cells evaluated together ([`prove_many_row_decimals`]), the rows on all cores.
 pub fn proved_rows(
     model: Model,
     calibration: Calibration,
@@ -161,28 +162,27 @@ pub fn proved_rows(
     p: &Rational,
     digits: usize,
 ) -> Result<Vec<Vec<String>>, Failure> {
-    let cells: Vec<QuantityAt> = rhos
+    let rows: Vec<RowAt> = rhos
         .iter()
-        .flat_map(|rho| {
-            Quantity::TABLE.into_iter().map(move |quantity| QuantityAt {
-                quantity,
-                model,
-                calibration,
-                rho: rho.clone(),
-                p: p.clone(),
-            })
+        .map(|rho| RowAt {
+            model,
+            calibration,
+            rho: rho.clone(),
+            p: p.clone(),
         })
         .collect();
-    let mut decimals = prove_many_decimals(&cells, digits)?.into_iter();
+    let decimals = prove_many_row_decimals(&rows, digits)?;
+    let p_text = exact_rational(p);
     Ok(rhos
         .iter()
-        .map(|rho| {
+        .zip(decimals)
+        .map(|(rho, cells)| {
             let mut row = vec![
                 model.cli_name().to_string(),
-                exact_rational(p),
+                p_text.clone(),
                 exact_rational(rho),
             ];
-            row.extend(decimals.by_ref().take(Quantity::TABLE.len()));
+            row.extend(cells);
             row
         })
         .collect())

@@ -22,13 +22,27 @@ fn denominator<T: Real>(d: &Density<T>, p: &T) -> T {
     (p.one_like() - p) + &(p.clone() * &d.h)
 }
 
+/// `J = p r h / den`, the denominator given.
+fn flow_over<T: Real>(d: &Density<T>, p: &T, den: &T) -> T {
+    p.clone() * &d.r * &d.h / den
+}
+
+/// `v = p h / den`, the denominator given.
+fn velocity_over<T: Real>(d: &Density<T>, p: &T, den: &T) -> T {
+    p.clone() * &d.h / den
+}
+
 impl LimitLaw for BackwardOrdered {
     const TAKES_P: bool = true;
     fn flow<T: Real>(d: &Density<T>, p: &T) -> T {
-        p.clone() * &d.r * &d.h / &denominator(d, p)
+        flow_over(d, p, &denominator(d, p))
     }
     fn velocity<T: Real>(d: &Density<T>, p: &T) -> T {
-        p.clone() * &d.h / &denominator(d, p)
+        velocity_over(d, p, &denominator(d, p))
+    }
+    fn flow_and_velocity<T: Real>(d: &Density<T>, p: &T) -> (T, T) {
+        let den = denominator(d, p);
+        (flow_over(d, p, &den), velocity_over(d, p, &den))
     }
     fn flow_naive<T: Real>(r: &T, p: &T) -> T {
         let one = r.one_like();

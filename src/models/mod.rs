@@ -53,6 +53,13 @@ pub trait LimitLaw {
     fn flow<T: Real>(d: &Density<T>, p: &T) -> T;
     /// `v(r) = J(r) / r`, written without the division (so that `r -> 0` gives the limit).
     fn velocity<T: Real>(d: &Density<T>, p: &T) -> T;
+    /// `(J(r), v(r))` together, each formed operation for operation as by
+    /// [`LimitLaw::flow`] and [`LimitLaw::velocity`] (so bit for bit the same in every
+    /// `T`); a rule whose two forms share a denominator forms it once (the proved tables
+    /// evaluate a row's columns together).
+    fn flow_and_velocity<T: Real>(d: &Density<T>, p: &T) -> (T, T) {
+        (Self::flow(d, p), Self::velocity(d, p))
+    }
     /// The textbook form of `J(r)`, for the precision benchmarks only.
     fn flow_naive<T: Real>(r: &T, p: &T) -> T;
     /// The closed-form maximum (DESIGN.md section 2.5).
@@ -89,6 +96,9 @@ macro_rules! registry {
             }
             fn dispatch_velocity<T: Real>(self, d: &Density<T>, p: &T) -> T {
                 match self { $(Model::$variant => $module::$rule::velocity(d, p),)* }
+            }
+            fn dispatch_flow_and_velocity<T: Real>(self, d: &Density<T>, p: &T) -> (T, T) {
+                match self { $(Model::$variant => $module::$rule::flow_and_velocity(d, p),)* }
             }
             /// The textbook form of `J(r)` (benchmarks only: it cancels badly).
             pub fn flow_naive<T: Real>(self, r: &T, p: &T) -> T {
@@ -422,6 +432,18 @@ impl Model {
             return d.r.zero_like();
         }
         self.dispatch_velocity(d, p)
+    }
+
+    /// `(self.flow(d, p), self.velocity(d, p))`, the same values bit for bit, with a
+    /// denominator the two share formed once ([`LimitLaw::flow_and_velocity`]).
+    pub fn flow_and_velocity<T: Real>(self, d: &Density<T>, p: &T) -> (T, T) {
+        if d.h.is_exact_zero() {
+            return (d.r.zero_like(), d.r.zero_like());
+        }
+        if d.r.is_exact_zero() {
+            return (d.r.zero_like(), self.dispatch_velocity(d, p));
+        }
+        self.dispatch_flow_and_velocity(d, p)
     }
 
     /// Checks `p` for this model: `0 < p <= 1` and the rule's own condition.

@@ -22,13 +22,27 @@ fn one_plus_sqrt_discriminant<T: Real>(d: &Density<T>, p: &T) -> T {
     p.one_like() + &disc.sqrt()
 }
 
+/// `J = 2 p r h / den`, the denominator given.
+fn flow_over<T: Real>(d: &Density<T>, p: &T, den: &T) -> T {
+    p.clone() * &d.r * &d.h * &p.int(2) / den
+}
+
+/// `v = 2 p h / den`, the denominator given.
+fn velocity_over<T: Real>(d: &Density<T>, p: &T, den: &T) -> T {
+    p.clone() * &d.h * &p.int(2) / den
+}
+
 impl LimitLaw for Parallel {
     const TAKES_P: bool = true;
     fn flow<T: Real>(d: &Density<T>, p: &T) -> T {
-        p.clone() * &d.r * &d.h * &p.int(2) / &one_plus_sqrt_discriminant(d, p)
+        flow_over(d, p, &one_plus_sqrt_discriminant(d, p))
     }
     fn velocity<T: Real>(d: &Density<T>, p: &T) -> T {
-        p.clone() * &d.h * &p.int(2) / &one_plus_sqrt_discriminant(d, p)
+        velocity_over(d, p, &one_plus_sqrt_discriminant(d, p))
+    }
+    fn flow_and_velocity<T: Real>(d: &Density<T>, p: &T) -> (T, T) {
+        let den = one_plus_sqrt_discriminant(d, p);
+        (flow_over(d, p, &den), velocity_over(d, p, &den))
     }
     fn flow_naive<T: Real>(r: &T, p: &T) -> T {
         let one = r.one_like();

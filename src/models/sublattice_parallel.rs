@@ -22,13 +22,27 @@ fn denominator<T: Real>(d: &Density<T>, p: &T) -> T {
     (p.int(2) - p) + &disc.sqrt()
 }
 
+/// `J = 4 p r h / den`, the denominator given.
+fn flow_over<T: Real>(d: &Density<T>, p: &T, den: &T) -> T {
+    p.clone() * &d.r * &d.h * &p.int(4) / den
+}
+
+/// `v = 4 p h / den`, the denominator given.
+fn velocity_over<T: Real>(d: &Density<T>, p: &T, den: &T) -> T {
+    p.clone() * &d.h * &p.int(4) / den
+}
+
 impl LimitLaw for SublatticeParallel {
     const TAKES_P: bool = true;
     fn flow<T: Real>(d: &Density<T>, p: &T) -> T {
-        p.clone() * &d.r * &d.h * &p.int(4) / &denominator(d, p)
+        flow_over(d, p, &denominator(d, p))
     }
     fn velocity<T: Real>(d: &Density<T>, p: &T) -> T {
-        p.clone() * &d.h * &p.int(4) / &denominator(d, p)
+        velocity_over(d, p, &denominator(d, p))
+    }
+    fn flow_and_velocity<T: Real>(d: &Density<T>, p: &T) -> (T, T) {
+        let den = denominator(d, p);
+        (flow_over(d, p, &den), velocity_over(d, p, &den))
     }
     fn flow_naive<T: Real>(r: &T, p: &T) -> T {
         let two_minus_p = r.int(2) - p;
