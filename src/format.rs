@@ -164,6 +164,7 @@ pub fn decimal_from_digits(negative: bool, digits: &str, exp: i64) -> String {
 #[cfg(feature = "mpfr")]
 mod rational {
     use super::decimal_from_digits;
+    use crate::scalar::SmallExact;
     use rug::{Integer, Rational};
 
     /// `q` as an exact decimal when its denominator is `2^a 5^b` (trailing zeros
@@ -176,7 +177,20 @@ mod rational {
     }
 
     /// `q = 0.DIGITS x 10^exp` exactly, when it terminates; `("0", 1)` for zero.
+    /// In 128-bit integers ([`SmallExact::terminating_digits`], the same digits) when
+    /// `q` and its scaled digits fit there, else with GMP.
     pub fn terminating_digits(q: &Rational) -> Option<(bool, String, i64)> {
+        if let (Some(n), Some(d)) = (q.numer().to_i128(), q.denom().to_u128()) {
+            let small = SmallExact::new(n < 0, n.unsigned_abs(), d).terminating_digits();
+            if small.is_some() {
+                return small;
+            }
+        }
+        terminating_digits_gmp(q)
+    }
+
+    /// [`terminating_digits`] with GMP integers.
+    pub(super) fn terminating_digits_gmp(q: &Rational) -> Option<(bool, String, i64)> {
         let mut d = q.denom().clone();
         let twos = d.remove_factor_mut(&Integer::from(2));
         let fives = d.remove_factor_mut(&Integer::from(5));
@@ -360,5 +374,40 @@ mod tests {
         assert_eq!(exact_rational(&q(107, 668)), "107/668");
         assert_eq!(exact_rational(&q(9, 10)), "0.9");
         assert_eq!(exact_rational(&q(0, 1)), "0");
+    }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn terminating_digits_in_128_bits_are_gmps() {
+        // The 128-bit path must give GMP's digits, sign and exponent (or None) for every
+        // rational: random fractions with denominators 2^a 5^b (terminating) and with
+        // other factors, signs, zero, and values whose scaled digits pass 2^128.
+        use rand::{RngExt, SeedableRng};
+        use rug::{Integer, Rational};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(17);
+        let mut cases: Vec<Rational> = vec![
+            Rational::from(0),
+            Rational::from((1, 3)),
+            Rational::from((-7, 40)),
+            Rational::from((u128::MAX, 1u128 << 127)),
+            Rational::from((1, Integer::from(Integer::u_pow_u(5, 55)))),
+            Rational::from((i128::MIN, 1)),
+        ];
+        for _ in 0..2000 {
+            let n: i64 = rng.random_range(-1_000_000_000..1_000_000_000);
+            let (a, b): (u32, u32) = (rng.random_range(0..60), rng.random_range(0..30));
+            let other: u32 = *[1u32, 1, 3, 7, 11].get(rng.random_range(0..5)).unwrap();
+            let d = Integer::from(Integer::u_pow_u(2, a))
+                * Integer::from(Integer::u_pow_u(5, b))
+                * other;
+            cases.push(Rational::from((n, d)));
+        }
+        let mut terminating = 0;
+        for q in &cases {
+            let small = terminating_digits(q);
+            assert_eq!(small, rational::terminating_digits_gmp(q), "{q}");
+            terminating += usize::from(small.is_some());
+        }
+        assert!(terminating > 1000, "{terminating}");
     }
 }
