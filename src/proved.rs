@@ -229,6 +229,31 @@ fn start_bits(digits: usize) -> u32 {
 /// # Errors
 /// As [`prove`].
 pub fn prove_decimal<F: Formula>(formula: &F, digits: usize) -> Result<String, Error> {
+    prove_decimal_with_path(formula, digits).map(|(decimal, _)| decimal)
+}
+
+/// Which proof settled a decimal of [`prove_decimal_with_path`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum DecimalPath {
+    /// One [`FixedBall`] evaluation.
+    Ball,
+    /// The exact value in [`SmallExact`] (128-bit rationals).
+    SmallExact,
+    /// The exact rational value with GMP.
+    Exact,
+    /// An MPFR enclosure ([`prove_decimal_mpfr`]), or [`prove`]'s Ziv loop for an
+    /// irrational value the ball did not settle.
+    Mpfr,
+}
+
+/// [`prove_decimal`] and the proof that settled the digits (the fast path's hit rate).
+///
+/// # Errors
+/// As [`prove`].
+pub fn prove_decimal_with_path<F: Formula>(
+    formula: &F,
+    digits: usize,
+) -> Result<(String, DecimalPath), Error> {
     check_digits(digits)?;
     let fast = match digits {
         0..=FIXED_MAX_DIGITS => fixed_decimal::<3, F>(formula, digits),
@@ -247,9 +272,9 @@ fn settle_decimal<F: Formula>(
     formula: &F,
     digits: usize,
     fast: Option<Result<String, ()>>,
-) -> Result<String, Error> {
+) -> Result<(String, DecimalPath), Error> {
     match fast {
-        Some(Ok(decimal)) => Ok(decimal),
+        Some(Ok(decimal)) => Ok((decimal, DecimalPath::Ball)),
         // A decided enclosure that did not settle the digits: the value is on or near a
         // decimal of at most `digits` digits or a tie, so the exact evaluation first
         // (what the MPFR enclosure would also have come to): in 128-bit integers when
@@ -258,23 +283,28 @@ fn settle_decimal<F: Formula>(
             .eval(&|q: &Rational| small_of_rational(q))
             .terminating_digits()
         {
-            Some((neg, s, exp)) if s.len() <= digits => Ok(if s == "0" {
-                "0".to_string()
-            } else {
-                decimal_from_digits(neg, &s, exp)
-            }),
+            Some((neg, s, exp)) if s.len() <= digits => Ok((
+                if s == "0" {
+                    "0".to_string()
+                } else {
+                    decimal_from_digits(neg, &s, exp)
+                },
+                DecimalPath::SmallExact,
+            )),
             _ => exact_decimal(formula, digits),
         },
-        None => prove_decimal_mpfr(formula, digits),
+        None => Ok((prove_decimal_mpfr(formula, digits)?, DecimalPath::Mpfr)),
     }
 }
 
 /// The decimal of [`prove`] from the exact evaluation first.
-fn exact_decimal<F: Formula>(formula: &F, digits: usize) -> Result<String, Error> {
+fn exact_decimal<F: Formula>(formula: &F, digits: usize) -> Result<(String, DecimalPath), Error> {
     match formula.eval(&|q: &Rational| Exact::new(q.clone())) {
-        Exact::Rational(q) => Ok(decimal_of_rational(&q, digits)),
-        Exact::Irrational => prove(formula, digits).map(|p| p.decimal),
-        Exact::Infinite(_) | Exact::Undefined => prove_decimal_mpfr(formula, digits),
+        Exact::Rational(q) => Ok((decimal_of_rational(&q, digits), DecimalPath::Exact)),
+        Exact::Irrational => Ok((prove(formula, digits)?.decimal, DecimalPath::Mpfr)),
+        Exact::Infinite(_) | Exact::Undefined => {
+            Ok((prove_decimal_mpfr(formula, digits)?, DecimalPath::Mpfr))
+        }
     }
 }
 
@@ -492,6 +522,18 @@ impl RowAt {
 /// # Errors
 /// As [`prove`].
 pub fn prove_row_decimals(row: &RowAt, digits: usize) -> Result<[String; 5], Error> {
+    Ok(prove_row_decimals_with_paths(row, digits)?.map(|(decimal, _)| decimal))
+}
+
+/// [`prove_row_decimals`] and, per cell, the proof that settled it (the same as
+/// [`prove_decimal_with_path`] of the cell alone).
+///
+/// # Errors
+/// As [`prove`].
+pub fn prove_row_decimals_with_paths(
+    row: &RowAt,
+    digits: usize,
+) -> Result<[(String, DecimalPath); 5], Error> {
     check_digits(digits)?;
     let balls = (digits <= FIXED_MAX_DIGITS).then(|| {
         let (rho, p) = (
@@ -500,14 +542,14 @@ pub fn prove_row_decimals(row: &RowAt, digits: usize) -> Result<[String; 5], Err
         );
         Quantity::eval_table_row(row.model, &row.calibration, &rho, &p)
     });
-    let mut out: [String; 5] = Default::default();
-    for (i, quantity) in Quantity::TABLE.into_iter().enumerate() {
-        out[i] = match balls.as_ref().and_then(|b| ball_decimal(&b[i], digits)) {
-            Some(Ok(decimal)) => decimal,
-            fast => settle_decimal(&row.cell(quantity), digits, fast)?,
-        };
-    }
-    Ok(out)
+    let [a, b, c, d, e] =
+        core::array::from_fn(
+            |i| match balls.as_ref().and_then(|b| ball_decimal(&b[i], digits)) {
+                Some(Ok(decimal)) => Ok((decimal, DecimalPath::Ball)),
+                fast => settle_decimal(&row.cell(Quantity::TABLE[i]), digits, fast),
+            },
+        );
+    Ok([a?, b?, c?, d?, e?])
 }
 
 /// [`prove_row_decimals`] of every row, on all available cores, in order (what `table`

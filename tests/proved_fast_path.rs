@@ -12,6 +12,7 @@
 use asep_oracle::proved::{
     fixed_ball_of_rational, fixed_of_rational, prove, prove_decimal, prove_decimal_mpfr, Formula,
 };
+use asep_oracle::proved::{prove_decimal_with_path, prove_row_decimals_with_paths, DecimalPath};
 use asep_oracle::proved::{prove_many_decimals, prove_many_decimals_mpfr};
 use asep_oracle::proved::{prove_many_row_decimals, prove_row_decimals, RowAt};
 use asep_oracle::proved::{ExtremumAt, ExtremumValue, QuantityAt};
@@ -84,6 +85,19 @@ fn check(cell: &QuantityAt, digits: usize) -> (usize, usize) {
         && fixed_of_rational::<3>(&cell.rho).is_valid()
         && full.is_ok_and(|p| !p.exact);
     let settled = digits <= 48 && ball.decimal_digits(digits).is_some();
+    // `prove_decimal` takes the ball's digits exactly where the ball settles them (its
+    // fast path, not only its strings: a fallback would print the same digits, slower);
+    // beyond 48 digits the ball is not tried and MPFR decides.
+    if let Ok((_, path)) = prove_decimal_with_path(cell, digits) {
+        assert_eq!(
+            path == DecimalPath::Ball,
+            settled,
+            "{cell:?} at {digits} digits: {path:?}"
+        );
+        if digits > 48 {
+            assert_eq!(path, DecimalPath::Mpfr, "{cell:?} at {digits} digits");
+        }
+    }
     // The ball's digits, when it settles them, are the interval enclosure's when that
     // settles them too (the same contract, two evaluations).
     let iv = cell.eval(&|q: &Rational| fixed_of_rational::<3>(q));
@@ -374,13 +388,37 @@ fn a_row_proved_together_prints_each_cells_own_string() {
         }
     }
     for digits in [3, 17, 40, 48, 49] {
+        let mut balls = 0;
         let together = prove_many_row_decimals(&rows, digits).expect("proved");
         assert_eq!(together.len(), rows.len());
         for (row, decimals) in rows.iter().zip(&together) {
-            for (quantity, decimal) in Quantity::TABLE.into_iter().zip(decimals) {
-                let alone = prove_decimal(&row.cell(quantity), digits).expect("proved");
-                assert_eq!(*decimal, alone, "{row:?} {quantity:?} {digits}");
+            let paths = prove_row_decimals_with_paths(row, digits).expect("proved");
+            for ((quantity, decimal), (_, path)) in
+                Quantity::TABLE.into_iter().zip(decimals).zip(paths)
+            {
+                // The same string by the same proof as the cell alone (the row's shared
+                // ball is the cell's own, so it settles the same cells).
+                let alone = prove_decimal_with_path(&row.cell(quantity), digits).expect("proved");
+                assert_eq!(
+                    (decimal.clone(), path),
+                    alone,
+                    "{row:?} {quantity:?} {digits}"
+                );
+                balls += usize::from(path == DecimalPath::Ball);
             }
+        }
+        eprintln!(
+            "{digits} digits: {balls} of {} cells by the ball",
+            5 * rows.len()
+        );
+        if digits > 48 {
+            assert_eq!(balls, 0, "the ball is not tried beyond 48 digits");
+        } else {
+            assert!(
+                balls > 2 * rows.len(),
+                "{balls} of {} cells by the ball",
+                5 * rows.len()
+            );
         }
     }
     // A bad digit count is the same named error as for one cell.
@@ -415,4 +453,41 @@ fn the_many_cell_forms_agree_cell_by_cell() {
     for (cell, d) in cells.iter().zip(&fast) {
         assert_eq!(*d, prove(cell, 40).expect("proved").decimal, "{cell:?}");
     }
+}
+
+#[test]
+fn each_proof_is_reported_where_it_settles_the_cell() {
+    let row = |rho: Rational| RowAt {
+        model: Model::Parallel,
+        calibration: Calibration::Linear,
+        rho,
+        p: Rational::from((9, 10)),
+    };
+    // rho = 1/100: rho_ca = 0.01 x 1.99 = 0.0199 exactly (by hand), an exact decimal no
+    // ball settles, in 128-bit rationals; J(1/100) by the ball (the digits of `asep-oracle
+    // table --model parallel --p 0.9 --points 101 --digits 40`).
+    let cells = prove_row_decimals_with_paths(&row(Rational::from((1, 100))), 40).unwrap();
+    assert_eq!(cells[0], ("0.0199".to_string(), DecimalPath::SmallExact));
+    assert_eq!(
+        cells[1],
+        (
+            "0.008990835116084620348660537814495430247159".to_string(),
+            DecimalPath::Ball
+        )
+    );
+    // rho = 10^-30: rho_ca = 2 10^-30 - 10^-60 exactly (by hand), 31 digits, whose
+    // denominator 10^60 is beyond 128 bits: GMP's exact value.
+    let tiny = Rational::from((1, rug::Integer::from(rug::Integer::u_pow_u(10, 30))));
+    let cells = prove_row_decimals_with_paths(&row(tiny), 40).unwrap();
+    assert_eq!(
+        cells[0],
+        (format!("1.{}e-30", "9".repeat(30)), DecimalPath::Exact)
+    );
+    // rho = 3^-90: its denominator is beyond 128 bits, so no ball is formed: MPFR.
+    let beyond = Rational::from((1, rug::Integer::from(rug::Integer::u_pow_u(3, 90))));
+    let cells = prove_row_decimals_with_paths(&row(beyond), 40).unwrap();
+    assert!(
+        cells.iter().all(|(_, path)| *path == DecimalPath::Mpfr),
+        "{cells:?}"
+    );
 }
