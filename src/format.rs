@@ -181,7 +181,7 @@ mod rational {
     /// `q` and its scaled digits fit there, else with GMP.
     pub fn terminating_digits(q: &Rational) -> Option<(bool, String, i64)> {
         if let (Some(n), Some(d)) = (q.numer().to_i128(), q.denom().to_u128()) {
-            let small = SmallExact::new(n < 0, n.unsigned_abs(), d).terminating_digits();
+            let small = SmallExact::new(n.is_negative(), n.unsigned_abs(), d).terminating_digits();
             if small.is_some() {
                 return small;
             }
