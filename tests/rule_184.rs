@@ -36,6 +36,8 @@ fn bit_step_is_the_lattice_step() {
 fn transient_lasts_at_most_min_minus_one_steps_exhaustively_to_l16() {
     for l in 2..=16u32 {
         let mut longest = 0;
+        // The longest transient among the starts with n particles.
+        let mut longest_by_n = vec![0u32; l as usize + 1];
         for c in 0..(1u32 << l) {
             let n = c.count_ones();
             let target = n.min(l - n);
@@ -60,8 +62,27 @@ fn transient_lasts_at_most_min_minus_one_steps_exhaustively_to_l16() {
                 cfg = next;
             }
             longest = longest.max(transient);
+            longest_by_n[n as usize] = longest_by_n[n as usize].max(transient);
         }
         // The longest transient on the ring is floor(L/2) - 1 (DESIGN.md 2.4).
         assert_eq!(longest, (l / 2).saturating_sub(1), "L={l}");
+        // The burn-ins the rule reports (the reference lattice's after its uniform start,
+        // and a simulator's from a uniform start) are this brute-force longest transient
+        // for every N: enough that every counted step moves min(N, L-N) particles, and
+        // no step more (the bound min(N, L-N) - 1 is attained at every N, 0 < N < L).
+        for n in 0..=l {
+            let longest = u64::from(longest_by_n[n as usize]);
+            let (l, n) = (u64::from(l), u64::from(n));
+            assert_eq!(
+                RingRule::Rule184.burn_in(l, n).unwrap(),
+                longest,
+                "L={l} N={n}"
+            );
+            assert_eq!(
+                RingRule::Rule184.uniform_start_burn_in(l, n).unwrap(),
+                longest,
+                "L={l} N={n}"
+            );
+        }
     }
 }

@@ -546,6 +546,13 @@ mod tests {
             // rule-184 takes only p = 1.
             for p in [1.0, 0.5].into_iter().filter(|&p| model.check_p(p).is_ok()) {
                 let jumps = model.jumps(p);
+                // J can only jump at an endpoint (DESIGN.md 2.3, "Endpoints"), so every
+                // reported jump is one of the two checked here: none is left unchecked.
+                assert!(
+                    jumps.iter().all(|&r| r == 0.0 || r == 1.0),
+                    "{} p = {p}: {jumps:?}",
+                    model.cli_name()
+                );
                 for (r, inner) in [(0.0, 1e-3), (1.0, 1.0 - 1e-3)] {
                     let j = |x: f64| {
                         shipped(Quantity::FlowUncal, model, Calibration::Identity, x, p).unwrap()
