@@ -4,11 +4,18 @@
 //! messages, the particle-hole symmetry).
 //!
 //! Statistics: `ALPHA = 1e-6` (the certification's family-wise level); the replica flows
-//! are written by hand, so the verdicts are deterministic.
+//! are written by hand or drawn by the reference lattice from fixed master seeds (PCG
+//! replica seeds), so the verdicts are deterministic.
 #![cfg(feature = "mpfr")]
 
-use asep_oracle::certify::{certify_checkpoints, Method, RingPoint, Verdict};
+use asep_oracle::certify::{
+    certify, certify_checkpoints, Budget, Method, ReferenceLattice, RingPoint, Verdict,
+    DEFAULT_MAX_BIAS,
+};
+use asep_oracle::lattice::{replica_rng, Ring};
+use asep_oracle::ring::solver;
 use asep_oracle::{Model, RingRule};
+use rug::Rational;
 
 /// The certification's family-wise level.
 const ALPHA: f64 = 1e-6;
@@ -98,4 +105,89 @@ fn a_deterministic_rule_is_certified_by_exact_equality() {
     let c = point.checkpoint_of_run(replicas, steps).unwrap();
     let cert = certify_checkpoints(&[c], ALPHA).unwrap();
     assert_eq!(cert.verdict(), Verdict::Rejected, "{}", cert.summary());
+}
+
+/// Ten KPZ relaxation times at L = 8: 10 ceil(8^1.5) = 10 * 23 = 230 steps (by hand:
+/// 8^1.5 = 22.6; DESIGN.md 2.4 "Relaxation").
+const KPZ_BURN_IN_L8: u64 = 230;
+
+/// A simulator is told to burn in exactly when a uniform start is not stationary: for
+/// every rule at L = 8, N = 3, p = 1/2, the exact solver's stationary law is uniform
+/// (1/56 on each of the C(8, 3) = 56 configurations) for the rules whose uniform-start
+/// burn-in is 0, and not uniform for the others, whose burn-in is ten KPZ relaxation
+/// times. (Rule-184 exists at p = 1 only, with a transient of its own:
+/// tests/rule_184.rs.)
+#[test]
+fn a_simulator_is_told_to_burn_in_exactly_when_a_uniform_start_is_not_stationary() {
+    let p = Rational::from((1, 2));
+    for &rule in RingRule::ALL.iter().filter(|&&r| r != RingRule::Rule184) {
+        let sol = solver::solve(rule, 8, 3, &p).unwrap();
+        assert_eq!(sol.classes.len(), 1, "{rule}: irreducible at p = 1/2");
+        let class = &sol.classes[0];
+        let uniform =
+            class.states.len() == 56 && class.measure.iter().all(|m| *m == Rational::from((1, 56)));
+        let burn = rule.uniform_start_burn_in(8, 3).unwrap();
+        let expected = if uniform { 0 } else { KPZ_BURN_IN_L8 };
+        assert_eq!(burn, expected, "{rule}: uniform stationary law {uniform}");
+    }
+}
+
+/// The reference lattice burns in exactly when it has no exact stationary sampler, and
+/// then as long as a simulator from a uniform start (its start is uniform too,
+/// [`RingRule::sample`]); after an exact sample it needs none.
+#[test]
+fn the_reference_lattice_burns_in_exactly_when_it_has_no_exact_sampler() {
+    for &rule in RingRule::ALL {
+        let p = if rule == RingRule::Rule184 { 1.0 } else { 0.5 };
+        let mut ring = Ring::empty(8).unwrap();
+        let exact = rule.sample(&mut ring, 3, p, &mut replica_rng(1));
+        assert_eq!(ring.particles(), 3, "{rule}");
+        let burn = rule.burn_in(8, 3).unwrap();
+        if exact {
+            assert_eq!(burn, 0, "{rule}");
+        } else {
+            assert_eq!(burn, rule.uniform_start_burn_in(8, 3).unwrap(), "{rule}");
+            assert!(burn > 0, "{rule}");
+        }
+    }
+}
+
+/// Only a rule whose every step after its transient makes exactly J L hops is certified
+/// by exact equality (DESIGN.md 4); the site sweeps and shuffled are t-tested at every
+/// p. With coins (p = 1/2) their replicas' flows vary, and exact equality of every
+/// replica would reject a correct simulator; at p = 1 their hops per step still depend
+/// on the configuration (a sweep) or on the random order (shuffled): J L is not an
+/// integer.
+#[test]
+fn the_sweeps_and_shuffled_are_certified_by_a_t_test_at_any_p() {
+    // By hand (DESIGN.md 2.4), L = 5: backward sweep N = 2,
+    // J = p N (L-N) / ((L-1)(L - p N)) = 3/16 at p = 1/2 and 1/2 at p = 1 (J L = 5/2);
+    // forward sweep N = 2, J = p N (L-N) / ((L-1)(L - p (L-N))) = 3/14 and 3/4 (J L =
+    // 15/4); shuffled with one hole (N = 4) at p = 1, J = (1/L) sum_{k=1}^{L-1} 1/k! =
+    // 41/120 (J L = 41/24); shuffled at p = 1/2 from the exact solver.
+    let points = [
+        (RingRule::BackwardSweep, 2, (1, 2), Some(3.0 / 16.0)),
+        (RingRule::BackwardSweep, 2, (1, 1), Some(0.5)),
+        (RingRule::ForwardSweep, 2, (1, 2), Some(3.0 / 14.0)),
+        (RingRule::ForwardSweep, 2, (1, 1), Some(0.75)),
+        (RingRule::Shuffled, 4, (1, 2), None),
+        (RingRule::Shuffled, 4, (1, 1), Some(41.0 / 120.0)),
+    ]
+    .map(|(rule, n, p, j)| {
+        let point = RingPoint::new(rule, 5, n, p).unwrap();
+        if let Some(j) = j {
+            assert_eq!(point.exact_flow().unwrap(), j, "{rule} p = {p:?}");
+        }
+        point
+    });
+    let budget = Budget {
+        replicas: 64,
+        steps: 20_000,
+        burn_in: None,
+        max_bias: DEFAULT_MAX_BIAS,
+    };
+    let cert = certify(&mut ReferenceLattice, &points, &budget, 12, ALPHA).unwrap();
+    for r in &cert.results {
+        assert_eq!(r.verdict, Verdict::Certified, "{}", cert.summary());
+    }
 }
