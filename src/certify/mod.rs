@@ -633,4 +633,114 @@ pub(crate) mod tests {
             ..Checkpoint::student_t(label.into(), target, (0.0, 1.0), replicas, 2.0, "unit test")
         }
     }
+
+    /// 20 replicas `centre + 1e-3 (i mod 5 - 2)`: mean `centre`, sample sd 1.45e-3
+    /// (by hand: the deviations -2..2 repeat 4 times, sum of squares 40e-6 over 19).
+    fn spread(centre: f64) -> Vec<f64> {
+        (0..20)
+            .map(|i| centre + 1e-3 * ((i % 5) as f64 - 2.0))
+            .collect()
+    }
+
+    #[test]
+    fn alpha_and_max_bias_outside_their_ranges_are_named_errors() {
+        // DESIGN.md 4 / the doc of certify_checkpoints: alpha in (0, 1), max_bias in
+        // (0, inf); each refusal names the value as given. Both ends of each range are
+        // refused (alpha = 1 would make every test reject; max_bias = 0 or inf would make
+        // the power gate meaningless).
+        let ok = cp("a", 0.5, spread(0.5));
+        for alpha in [0.0, 1.0, -1e-6, 1.5, f64::NAN] {
+            let err = certify_checkpoints(&[ok.clone()], alpha).unwrap_err();
+            assert!(
+                err.to_string()
+                    .contains(&format!("alpha = {alpha} is outside (0, 1)")),
+                "{alpha}: {err}"
+            );
+        }
+        for max_bias in [0.0, -0.01, f64::INFINITY, f64::NAN] {
+            let c = Checkpoint {
+                max_bias,
+                ..ok.clone()
+            };
+            let err = certify_checkpoints(&[c], 1e-6).unwrap_err();
+            assert!(
+                err.to_string()
+                    .contains(&format!("max_bias = {max_bias} is outside (0, inf)")),
+                "{max_bias}: {err}"
+            );
+        }
+        // The smallest and largest admissible values are accepted.
+        assert!(certify_checkpoints(&[ok.clone()], 1.0 - 1e-12).is_ok());
+        let tiny = Checkpoint {
+            max_bias: f64::MIN_POSITIVE,
+            ..ok
+        };
+        assert!(certify_checkpoints(&[tiny], 1e-6).is_ok());
+    }
+
+    #[test]
+    fn flows_a_few_ulps_beyond_either_end_are_taken_as_that_end_and_counted() {
+        // RANGE_TOLERANCE: beyond the range by floating-point accumulation only (here
+        // 1e-16 on a range of width 0.2, far inside 1e-12 of it) is the range's end,
+        // with a note counting such replicas. A value inside the range or exactly at an
+        // end is not touched and not counted.
+        let mut reps = spread(0.2);
+        reps[0] = 0.1;
+        reps[1] = 0.3;
+        let mut c = cp("ends", 0.2, reps.clone());
+        c.range = (0.1, 0.3);
+        let cert = certify_checkpoints(&[c.clone()], 1e-6).unwrap();
+        assert!(
+            cert.results[0]
+                .notes
+                .iter()
+                .all(|n| !n.contains("taken as its end")),
+            "{:?}",
+            cert.results[0].notes
+        );
+        let inside = cert.results[0].estimate;
+        // Now one replica just below the lower end and one just above the upper end:
+        // both taken as the ends, so the estimate is the same as above (exact ends).
+        c.replicas[0] = 0.1 - 1e-16;
+        c.replicas[1] = 0.3 + 1e-16;
+        assert!(c.replicas[0] < 0.1 && c.replicas[1] > 0.3);
+        let cert = certify_checkpoints(&[c], 1e-6).unwrap();
+        let r = &cert.results[0];
+        assert_eq!(r.estimate, inside);
+        assert_eq!(r.outside_range, None);
+        let notes: Vec<&String> = r
+            .notes
+            .iter()
+            .filter(|n| n.contains("taken as its end"))
+            .collect();
+        assert_eq!(notes.len(), 1, "{:?}", r.notes);
+        assert!(
+            notes[0].starts_with("2 replica flows beyond"),
+            "{}",
+            notes[0]
+        );
+    }
+
+    #[test]
+    fn a_simulated_replica_beyond_the_range_rejects_its_checkpoint() {
+        // RangePolicy::Reject (flows measured by `certify` from a simulator): a replica
+        // with more hops than the rule allows is a rejection naming the replica, however
+        // well the mean agrees otherwise; it is not taken as the range's end. Here 1.5
+        // on the range [0, 1], far beyond RANGE_TOLERANCE.
+        let mut reps = spread(0.5);
+        reps[3] = 1.5;
+        let mut c = cp("simulated", 0.5, reps);
+        c.out_of_range = RangePolicy::Reject;
+        let cert = certify_checkpoints(&[c], 1e-6).unwrap();
+        let r = &cert.results[0];
+        assert_eq!(r.verdict, Verdict::Rejected, "{}", cert.summary());
+        assert_eq!(
+            r.outside_range,
+            Some(OutsideRange {
+                replica: 3,
+                flow: 1.5
+            })
+        );
+        assert_eq!(r.p_value, 0.0);
+    }
 }
