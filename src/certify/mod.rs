@@ -743,4 +743,211 @@ pub(crate) mod tests {
         );
         assert_eq!(r.p_value, 0.0);
     }
+
+    #[test]
+    fn non_finite_replicas_are_named_errors_under_either_policy() {
+        // The doc of certify_checkpoints: a non-finite replica is bad input whatever the
+        // range policy (a NaN compares false with every end, so no range test sees it).
+        for policy in [RangePolicy::BadInput, RangePolicy::Reject] {
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let mut c = cp("nan", 0.5, spread(0.5));
+                c.out_of_range = policy;
+                c.replicas[7] = bad;
+                let err = certify_checkpoints(&[c], 1e-6).unwrap_err();
+                assert!(
+                    err.to_string()
+                        .contains(&format!("replica 7 has flow {bad}")),
+                    "{policy:?} {bad}: {err}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_range_tolerance_is_relative_to_the_width_and_inclusive() {
+        // RANGE_TOLERANCE = 1e-12 of the range's width: on [0.1, 0.3] (width 0.2) a flow
+        // 1e-13 above the end (half the tolerance) is the end, 3e-13 above it (1.5 times)
+        // is outside (bad input naming the replica). "By more than" the tolerance: on
+        // [0, 1] (width exactly 1, so the tolerance is exactly 1e-12 and both sides of
+        // the comparison round the same way) flows at exactly -1e-12 and 1 + 1e-12 are
+        // still the ends.
+        let mut c = cp("width", 0.2, spread(0.2));
+        c.range = (0.1, 0.3);
+        c.replicas[0] = 0.3 + 1e-13;
+        let cert = certify_checkpoints(&[c.clone()], 1e-6).unwrap();
+        assert!(
+            cert.summary().contains("1 replica flows beyond"),
+            "{}",
+            cert.summary()
+        );
+        c.replicas[0] = 0.3 + 3e-13;
+        let err = certify_checkpoints(&[c.clone()], 1e-6).unwrap_err();
+        assert!(err.to_string().contains("replica 0 has flow"), "{err}");
+        c.replicas[0] = 0.1 - 3e-13;
+        let err = certify_checkpoints(&[c], 1e-6).unwrap_err();
+        assert!(err.to_string().contains("replica 0 has flow"), "{err}");
+        let mut c = cp("edges", 0.5, spread(0.5));
+        c.replicas[0] = -1e-12;
+        c.replicas[1] = 1.0 + 1e-12;
+        let cert = certify_checkpoints(&[c], 1e-6).unwrap();
+        assert!(
+            cert.summary().contains("2 replica flows beyond"),
+            "{}",
+            cert.summary()
+        );
+    }
+
+    #[test]
+    fn the_bonferroni_level_counts_every_test_of_the_family() {
+        // m = the Student-t mean tests plus the planned variance tests (exact-equality
+        // checkpoints are not in the family): here a t checkpoint with an exact variance
+        // (2 tests), one without (1) and an exact-equality one (0), so m = 3 and at
+        // alpha = 0.03 each confidence interval is at the level 1 - 0.01:
+        // mean +- t_{19, 0.995} SE, with t_{19, 0.995} = 2.860934606464979 (mpmath 1.3,
+        // dps 30: the root of the regularized incomplete beta form of the t cdf).
+        let mut with_var = cp("with variance", 0.5, spread(0.5));
+        with_var.variance = VarianceReference::Exact {
+            variance: 2.1e-6, // the spread's s^2 = 40e-6 / 19, so not rejected
+            excess_kurtosis: 0.0,
+            source: "unit test".into(),
+        };
+        let without = cp("without", 0.25, spread(0.25));
+        let mut exact = cp("exact", 0.3, vec![0.3; 3]);
+        exact.method = Method::ExactEquality;
+        let cert = certify_checkpoints(&[with_var, without, exact], 0.03).unwrap();
+        for r in &cert.results[..2] {
+            let half = (r.ci.1 - r.ci.0) / (2.0 * r.std_error);
+            assert!(
+                (half - 2.860_934_606_464_979).abs() < 1e-8,
+                "{}: {half}",
+                r.label
+            );
+        }
+        assert!(cert.results[0].variance_test.is_some());
+        assert!(cert.certified(), "{}", cert.summary());
+    }
+
+    #[test]
+    fn a_run_that_detects_exactly_max_bias_passes_the_power_gate() {
+        // Certified when the run can detect a relative bias of max_bias with 90% power
+        // (the doc of certify_checkpoints: inconclusive only when it could not): with
+        // max_bias set to the run's own detectable bias the gate passes; a hair below it,
+        // it does not.
+        let mut c = cp("gate", 0.5, spread(0.5));
+        let d =
+            certify_checkpoints(&[c.clone()], 1e-6).unwrap().results[0].detectable_relative_bias;
+        assert!(d > 0.0 && d < 1.0, "{d}");
+        c.max_bias = d;
+        let cert = certify_checkpoints(&[c.clone()], 1e-6).unwrap();
+        assert_eq!(cert.results[0].detectable_relative_bias, d);
+        assert_eq!(cert.verdict(), Verdict::Certified, "{}", cert.summary());
+        c.max_bias = d * (1.0 - 1e-12);
+        let cert = certify_checkpoints(&[c], 1e-6).unwrap();
+        assert_eq!(cert.verdict(), Verdict::Inconclusive, "{}", cert.summary());
+    }
+
+    #[test]
+    fn the_advice_of_an_inconclusive_run_is_what_would_pass_the_gate() {
+        // An inconclusive run says how many replicas, or how many counted steps per
+        // replica (standard error ~ T^-1/2), would reach max_bias. Checked by doing what
+        // it says: with the steps advised (simulated by shrinking every replica's
+        // deviation from the mean by sqrt(T / T_needed), which is what T_needed steps do
+        // to the standard error) the run is certified; with 2% fewer steps it is not.
+        let mut c = cp("weak", 0.5, spread(0.5));
+        c.max_bias = 1e-3;
+        c.steps = Some(1000);
+        let cert = certify_checkpoints(&[c.clone()], 1e-6).unwrap();
+        let r = &cert.results[0];
+        assert_eq!(r.verdict, Verdict::Inconclusive, "{}", cert.summary());
+        let t_needed = r.steps_needed.unwrap();
+        assert!(t_needed > 1000, "{t_needed}");
+        assert!(
+            cert.summary()
+                .contains(&format!("about {t_needed} counted steps per replica")),
+            "{}",
+            cert.summary()
+        );
+        let mean = r.estimate;
+        let at = |steps: f64| {
+            let shrink = (1000.0 / steps).sqrt();
+            let mut longer = c.clone();
+            longer.replicas = c
+                .replicas
+                .iter()
+                .map(|v| mean + (v - mean) * shrink)
+                .collect();
+            longer.steps = Some(steps as u64);
+            certify_checkpoints(&[longer], 1e-6).unwrap().verdict()
+        };
+        assert_eq!(at(t_needed as f64), Verdict::Certified);
+        assert_eq!(at(0.98 * t_needed as f64), Verdict::Inconclusive);
+        // Identical replicas (zero sample variance) resolve the flow to one hop at best:
+        // no count of replicas of the same length is advised, and certainly not the
+        // run's own 16 (L = 32, T = 4000: one hop is 1/(L T) = 7.8e-6 of flow, 8e-5
+        // relative to 12387 / (L T), above max_bias = 1e-5).
+        let (l, t) = (32.0, 4000.0);
+        let mut same = cp("sweep", 12387.0 / (l * t), vec![12387.0 / (l * t); 16]);
+        same.resolution = Some(1.0 / (l * t));
+        same.max_bias = 1e-5;
+        let cert = certify_checkpoints(&[same], 1e-6).unwrap();
+        let r = &cert.results[0];
+        assert_eq!(r.verdict, Verdict::Inconclusive, "{}", cert.summary());
+        assert_eq!(r.replicas_needed, None);
+        assert!(
+            cert.summary().contains("more replicas"),
+            "{}",
+            cert.summary()
+        );
+    }
+
+    #[test]
+    fn burn_in_advice_only_for_a_mean_rejection_a_transient_explains() {
+        // L = 10, T = 1000 (one hop 1e-4 of flow): replicas 0.005 below the exact 0.3
+        // are 50 hops per replica below it (t = -15 with 19 df: rejected at 1e-6). The
+        // advice is given when that excess lies in the rule's transient interval, and
+        // names the size, the side and the burn-in; not for an excess of the other sign
+        // or beyond the interval, and not when only the variance test rejected.
+        let mut c = cp("transient", 0.3, spread(0.295));
+        c.resolution = Some(1e-4);
+        c.steps = Some(1000);
+        let with = |c: &Checkpoint, interval: (f64, f64)| {
+            let mut c = c.clone();
+            c.burn_in_advice = Some(BurnInAdvice {
+                steps: 200,
+                excess_hops: interval,
+            });
+            let cert = certify_checkpoints(&[c], 1e-6).unwrap();
+            assert_eq!(cert.verdict(), Verdict::Rejected, "{}", cert.summary());
+            cert.results[0]
+                .notes
+                .iter()
+                .find(|n| n.starts_with("burn-in:"))
+                .cloned()
+        };
+        let note = with(&c, (-100.0, 0.0)).expect("advice");
+        assert!(
+            note.contains("the estimate is 50.0 hops per replica below the exact flow"),
+            "{note}"
+        );
+        assert!(note.contains("burn in at least 200 steps"), "{note}");
+        assert_eq!(with(&c, (0.0, 100.0)), None);
+        assert_eq!(with(&c, (-100.0, -60.0)), None);
+        assert_eq!(with(&c, (-40.0, 0.0)), None);
+        // Above the exact flow: "above".
+        let mut up = c.clone();
+        up.replicas = spread(0.305);
+        let note = with(&up, (0.0, 100.0)).expect("advice");
+        assert!(note.contains("50.0 hops per replica above"), "{note}");
+        // Only the spread rejected (one hop low, t = -0.3; reference variance 1e-8
+        // against s^2 = 2.1e-6): no advice, whatever the interval.
+        let mut spread_only = cp("spread", 0.3, spread(0.2999));
+        spread_only.resolution = Some(1e-4);
+        spread_only.steps = Some(1000);
+        spread_only.variance = VarianceReference::Exact {
+            variance: 1e-8,
+            excess_kurtosis: 0.0,
+            source: "unit test".into(),
+        };
+        assert_eq!(with(&spread_only, (-100.0, 100.0)), None);
+    }
 }
