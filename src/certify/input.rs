@@ -97,14 +97,6 @@ impl<R: Read> Read for Guard<R> {
     }
 }
 
-/// A csv error as a readable reason (the guard's own message for its i/o errors).
-pub(super) fn csv_reason(e: &csv::Error) -> String {
-    match e.kind() {
-        csv::ErrorKind::Io(io) => io.to_string(),
-        _ => e.to_string(),
-    }
-}
-
 /// The header of a guarded CSV reader, checked: not empty, no name twice.
 pub(super) fn checked_header<R: Read>(
     r: &mut csv::Reader<Guard<R>>,
@@ -113,11 +105,12 @@ pub(super) fn checked_header<R: Read>(
     let bad = |reason: String| Error::Data { reason };
     let header: Vec<String> = r
         .headers()
-        .map_err(|e| bad(format!("cannot read the CSV header: {}", csv_reason(&e))))?
+        .map_err(|e| bad(format!("cannot read the CSV header: {e}")))?
         .iter()
         .map(str::to_string)
         .collect();
-    if header.is_empty() || header.iter().all(|h| h.is_empty()) {
+    // (`all` is also true of a header with no column at all.)
+    if header.iter().all(|h| h.is_empty()) {
         return Err(bad(format!(
             "the file is empty (expected a header with {expected})"
         )));
@@ -249,12 +242,12 @@ fn read_flows_with<R: Read>(reader: R, limits: Limits) -> Result<Vec<f64>, Error
     Ok(flows)
 }
 
-/// A csv record error, with its line where csv knows it.
+/// A csv record error, with its line where csv knows it. (csv prints an i/o error, the
+/// guard's among them, as that error's own message, and gives it no position.)
 pub(super) fn record_reason(e: &csv::Error) -> String {
-    match (e.kind(), e.position()) {
-        (csv::ErrorKind::Io(_), _) => csv_reason(e),
-        (_, Some(p)) => format!("line {}: {}", p.line(), e),
-        _ => e.to_string(),
+    match e.position() {
+        Some(p) => format!("line {}: {e}", p.line()),
+        None => e.to_string(),
     }
 }
 
@@ -400,8 +393,9 @@ fn read_replicas_with<R: Read>(
             Some(s) if s == row_steps => Some(s),
             Some(_) => Some(None),
         };
+        // Both present is exactly `counts` (`row_steps` is the column's or the given).
         let from_counts = match (hops_col, row_steps) {
-            (Some(c), Some(t)) if counts => {
+            (Some(c), Some(t)) => {
                 let text = cell(c, "hops")?;
                 let h = parse_count(text, "hops", line)?;
                 Some((
@@ -460,6 +454,7 @@ mod tests {
         assert_eq!(read_replica_flows(ok.as_bytes()).unwrap(), vec![0.3, 0.31]);
         let cases = [
             ("", "empty"),
+            (",\n0.3,0.4\n", "the file is empty"),
             ("flow\n", "no replica rows"),
             ("hops\n3\n", "no `flow` column"),
             ("flow\n0.3\nabc\n", "line 3: flow \"abc\" is not a number"),
@@ -630,6 +625,149 @@ mod tests {
         // (2^60 + 1) / 2^62 = 0.25 + 2^-62, nearest f64 is 0.25 (the 2^-62 is below half
         // an ulp of 0.25, 2^-55).
         assert_eq!(got, 0.25);
+    }
+
+    #[test]
+    fn the_guard_takes_lines_and_files_up_to_their_caps() {
+        // The caps are the longest line and the largest input that are accepted: a line
+        // of exactly `line_bytes` bytes and an input of exactly `input_bytes` bytes are
+        // read, one byte more is refused (the_guard_caps_lines_and_files checks beyond).
+        let small = Limits {
+            line_bytes: 16,
+            input_bytes: 64,
+        };
+        let line = "0.30000000000000"; // 16 bytes
+        assert_eq!(line.len(), 16);
+        let text = format!("flow\n{line}\n");
+        assert_eq!(read_flows_with(text.as_bytes(), small).unwrap(), vec![0.3]);
+        let text = format!("flow\n{line}0\n");
+        let err = read_flows_with(text.as_bytes(), small)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("line 2 is longer than 16 bytes"), "{err}");
+        // 5 + 13 * 4 + 7 = 64 bytes.
+        let text = format!("flow\n{}0.1234\n", "0.3\n".repeat(13));
+        assert_eq!(text.len(), 64);
+        assert_eq!(read_flows_with(text.as_bytes(), small).unwrap().len(), 14);
+        let text = format!("flow\n{}0.12345\n", "0.3\n".repeat(13));
+        let err = read_flows_with(text.as_bytes(), small)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("longer than 64 bytes"), "{err}");
+    }
+
+    #[test]
+    fn a_count_written_as_a_float_is_read_only_below_two_to_the_53() {
+        // np.savetxt writes counts as floats. Below 2^53 every integer is an f64, so the
+        // value read is the count written; from 2^53 on it need not be: 2^53 + 1 written
+        // as "9007199254740993.0" reads as the f64 2^53 (round to even), a silently wrong
+        // count, so it is refused. (2^53 = 9007199254740992, by hand.)
+        let rows = read_replicas(
+            "hops,steps\n9007199254740991.0,9007199254740991\n".as_bytes(),
+            1,
+            1,
+            None,
+        )
+        .unwrap();
+        assert_eq!(rows.flows, vec![1.0]);
+        for hops in [
+            "9007199254740993.0",
+            "9007199254740992.0",
+            "9.007199254740992e15",
+        ] {
+            let text = format!("hops,steps\n{hops},9007199254740991\n");
+            let err = read_replicas(text.as_bytes(), 1, 1, None)
+                .unwrap_err()
+                .to_string();
+            assert!(
+                err.contains(&format!(
+                    "line 2: hops {hops:?} is not a non-negative integer"
+                )),
+                "{hops}: {err}"
+            );
+        }
+        // Written as digits, a count is read exactly at any size up to u64::MAX.
+        assert_eq!(
+            parse_count("9007199254740993", "hops", 2).unwrap(),
+            9_007_199_254_740_993
+        );
+    }
+
+    #[test]
+    fn the_flow_of_counts_is_the_nearest_f64_when_l_t_is_beyond_two_to_the_53() {
+        // hops = 2^53 - 1 (an f64) over L T = 2 (2^53 + 1) = 2^54 + 2 (not an f64: it
+        // rounds to 2^54). Exact nearest f64 of the ratio: 0.5 - 2^-53 (Python
+        // fractions: float(Fraction(2**53 - 1, 2**54 + 2)), correctly rounded); dividing
+        // the rounded operands would give 0.5 - 2^-54, one ulp off.
+        let got = exact_flow_of_counts((1 << 53) - 1, 2, (1 << 53) + 1);
+        if cfg!(not(feature = "mpfr")) {
+            assert!(got.is_err());
+            return;
+        }
+        assert_eq!(got.unwrap(), 0.5 - 2f64.powi(-53));
+        // The other side: hops = 2^53 + 1 (not an f64: it rounds to 2^53) over
+        // L T = 3 2^50 (L = 3072, T = 2^40), a flow of 8/3 (a multi-hop rule). Exact
+        // nearest: 0x1.5555555555556p+1, bits 0x4005555555555556 (Python fractions, as
+        // above); 2^53 / (3 2^50) would give the f64 below it.
+        let got = exact_flow_of_counts((1 << 53) + 1, 3 << 10, 1 << 40).unwrap();
+        assert_eq!(got.to_bits(), 0x4005_5555_5555_5556);
+    }
+
+    #[test]
+    fn an_empty_ring_or_ring_without_particles_is_refused() {
+        // J = v N / L and hops / (L T) need L >= 1 and N >= 1 (a velocity is per
+        // particle): refused naming both, before the file is read.
+        for (l, n) in [(0, 4), (10, 0), (0, 0)] {
+            let err = read_replicas("flow\n0.3\n".as_bytes(), l, n, None)
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains(&format!("L = {l}, N = {n}")), "{err}");
+        }
+        let err = read_replicas("flow\n0.3\n".as_bytes(), 10, 4, Some(0))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("steps = 0"), "{err}");
+    }
+
+    #[test]
+    fn the_notes_say_what_the_reader_did_and_nothing_else() {
+        // Counts and flows used as given: no note. Velocities: the conversion, with the
+        // ring's N and L. An unused `hops` column: said so.
+        for text in ["hops,steps\n30,10\n", "flow\n0.3\n", "steps,flow\n10,0.3\n"] {
+            let rows = read_replicas(text.as_bytes(), 10, 4, None).unwrap();
+            assert!(rows.notes.is_empty(), "{text:?}: {:?}", rows.notes);
+        }
+        let rows = read_replicas("velocity\n0.75\n".as_bytes(), 10, 4, None).unwrap();
+        assert_eq!(
+            rows.notes,
+            vec!["flows from the `velocity` column: J = v N / L = v 4 / 10".to_string()]
+        );
+        let rows = read_replicas("hops,velocity\n30,0.75\n".as_bytes(), 10, 4, None).unwrap();
+        assert_eq!(rows.notes.len(), 2, "{:?}", rows.notes);
+        assert!(rows.notes[0].contains("`hops` column was not used"));
+    }
+
+    #[test]
+    fn agreement_between_columns_is_relative_to_the_flow() {
+        // AGREEMENT_TOLERANCE (1e-12) is relative: beside the counts 1 / (10 100) = 1e-3,
+        // a flow printed to 8 digits, 0.0010000001 (1e-7 relative off, 1e-10 absolute),
+        // disagrees; the round-trip print 0.001 agrees.
+        let rows = read_replicas("hops,steps,flow\n1,100,0.001\n".as_bytes(), 10, 4, None).unwrap();
+        assert_eq!(rows.flows, vec![1e-3]);
+        let err = read_replicas(
+            "hops,steps,flow\n1,100,0.0010000001\n".as_bytes(),
+            10,
+            4,
+            None,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains(
+                "line 2: flow 0.0010000001 = 1.0000001e-3 disagrees with hops/(L T) = 1/(10 100)"
+            ),
+            "{err}"
+        );
     }
 
     proptest::proptest! {
