@@ -71,7 +71,8 @@ pub struct ChiSquare<K> {
     /// `P(chi2_df >= statistic)` from the survival function (never `1 - cdf`); 0 when an
     /// impossible outcome was observed.
     pub p_value: f64,
-    /// The cell with the largest contribution (`None` with fewer than two cells).
+    /// The cell with the largest contribution, the first in key order (the pool last)
+    /// among equal ones (`None` with fewer than two cells).
     pub worst: Option<WorstCell<K>>,
     /// An observed outcome whose exact probability is zero, with its count.
     pub impossible: Option<(K, u64)>,
@@ -499,7 +500,8 @@ mod kernel_test {
                 let next = cells
                     .iter()
                     .enumerate()
-                    .fold(0u32, |acc, (i, &c)| acc | ((c as u32) << i));
+                    // The bits are distinct, so the sum is their union.
+                    .fold(0u32, |acc, (i, &c)| acc + ((c as u32) << i));
                 let hops = u32::try_from(hops).unwrap_or(u32::MAX);
                 *observed.entry((next, hops)).or_insert(0) += 1;
             }
@@ -545,6 +547,9 @@ mod kernel_test {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::certify::{ReferenceLattice, RingPoint, Verdict};
+    use crate::error::Error;
+    use crate::models::RingRule;
 
     #[test]
     fn chi_square_matches_a_hand_computation() {
@@ -572,5 +577,283 @@ mod tests {
         let c = chi_square_test(&o, &e, 100, MIN_EXPECTED);
         assert_eq!(c.p_value, 0.0);
         assert_eq!(c.impossible, Some((4, 2)));
+    }
+
+    #[test]
+    fn zero_counts_are_not_observations() {
+        // A histogram may list outcomes it never saw: a count of 0 for an outcome of
+        // probability zero is not an impossible outcome observed.
+        let o: BTreeMap<u8, u64> = [(0, 60), (1, 40), (9, 0)].into();
+        let e: BTreeMap<u8, f64> = [(0, 0.6), (1, 0.4)].into();
+        let c = chi_square_test(&o, &e, 100, MIN_EXPECTED);
+        assert_eq!(c.impossible, None);
+        assert_eq!((c.degrees_of_freedom, c.p_value), (1, 1.0));
+    }
+
+    #[test]
+    fn an_expected_count_of_exactly_five_is_its_own_cell() {
+        // Cochran's rule: cells expected at least MIN_EXPECTED = 5 times are tested on
+        // their own. 1/4, 1/4, 1/2 of 20: expected 5, 5, 10, three cells, 2 df.
+        let e: BTreeMap<u8, f64> = [(0, 0.25), (1, 0.25), (2, 0.5)].into();
+        let o: BTreeMap<u8, u64> = [(0, 5), (1, 5), (2, 10)].into();
+        let c = chi_square_test(&o, &e, 20, MIN_EXPECTED);
+        assert_eq!(c.degrees_of_freedom, 2);
+        assert_eq!(c.worst.unwrap().cell, Cell::One(0));
+    }
+
+    #[test]
+    fn rare_outcomes_form_their_own_cell_when_together_they_are_expected_often_enough() {
+        // Of 60: 0.5 and 0.3 give 30 and 18; four outcomes of 0.05 give 3 each (pooled),
+        // 12 together (>= 5): their own cell, three cells, 2 df. Observed 12 in the pool
+        // where 12 are expected: the pool contributes 0. Now 18, 22 and 20 in the pool: by
+        // hand, X^2 = (18 - 30)^2 / 30 + (22 - 18)^2 / 18 + (20 - 12)^2 / 12 and the worst
+        // cell is the pool of 4, observed 20 against 12 (contribution 16/3 > 4.8).
+        let e: BTreeMap<u8, f64> = [
+            (0, 0.5),
+            (1, 0.3),
+            (2, 0.05),
+            (3, 0.05),
+            (4, 0.05),
+            (5, 0.05),
+        ]
+        .into();
+        let o: BTreeMap<u8, u64> = [(0, 30), (1, 18), (2, 3), (3, 3), (4, 3), (5, 3)].into();
+        let c = chi_square_test(&o, &e, 60, MIN_EXPECTED);
+        assert_eq!(c.degrees_of_freedom, 2);
+        assert!(c.statistic.abs() < 1e-12, "{}", c.statistic);
+        let o: BTreeMap<u8, u64> = [(0, 18), (1, 22), (2, 20)].into();
+        let c = chi_square_test(&o, &e, 60, MIN_EXPECTED);
+        let want = 144.0 / 30.0 + 16.0 / 18.0 + 64.0 / 12.0;
+        assert!((c.statistic - want).abs() < 1e-12, "{}", c.statistic);
+        let w = c.worst.unwrap();
+        assert_eq!(w.cell, Cell::Pooled(4));
+        assert_eq!((w.observed, w.expected), (20.0, 12.0));
+        assert!((w.contribution - 16.0 / 3.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_worst_cell_is_the_largest_contribution_first_in_key_order() {
+        // Counts 25, 45, 30 against 1/4, 1/2, 1/4 of 100: contributions (O - E)^2 / E =
+        // 0, 0.5, 1 (by hand): the worst cell is the last. Counts 30, 50, 20: 1, 0, 1, a
+        // tie, and the first in key order is reported. When nothing is pooled, every
+        // cell is a single outcome.
+        let e: BTreeMap<u8, f64> = [(0, 0.25), (1, 0.5), (2, 0.25)].into();
+        let o: BTreeMap<u8, u64> = [(0, 25), (1, 45), (2, 30)].into();
+        let w = chi_square_test(&o, &e, 100, MIN_EXPECTED).worst.unwrap();
+        assert_eq!(w.cell, Cell::One(2));
+        assert!((w.contribution - 1.0).abs() < 1e-12, "{}", w.contribution);
+        let o: BTreeMap<u8, u64> = [(0, 30), (1, 50), (2, 20)].into();
+        let w = chi_square_test(&o, &e, 100, MIN_EXPECTED).worst.unwrap();
+        assert_eq!(w.cell, Cell::One(0));
+        // The pooled case of rare_outcomes_are_pooled_and_impossible_ones_fail, with the
+        // merged cell off: 60, 36, 3, 1 expected; observed 50, 36, 10, 4. Cells: 60 vs 50
+        // (contribution 100/60) and the pool of 2 merged with the 36-cell, 3 outcomes,
+        // 50 vs 40 (100/40, the worst).
+        let e: BTreeMap<u8, f64> = [(0, 0.6), (1, 0.36), (2, 0.03), (3, 0.01)].into();
+        let o: BTreeMap<u8, u64> = [(0, 50), (1, 36), (2, 10), (3, 4)].into();
+        let w = chi_square_test(&o, &e, 100, MIN_EXPECTED).worst.unwrap();
+        assert_eq!(w.cell, Cell::Pooled(3));
+        assert_eq!((w.observed, w.expected), (50.0, 40.0));
+    }
+
+    /// Parallel update, L = 4, N = 2, p = 1/2, from `#.#.` (cells 0 and 2): each particle
+    /// has an empty cell ahead and hops with probability 1/2, independently (by hand):
+    /// `#.#.` with 0 hops, `.##.` and `#..#` with 1, `.#.#` with 2, each 1/4.
+    fn parallel_4_2() -> (RingPoint, u32, [(u32, u32); 4]) {
+        let point = RingPoint::new(RingRule::Parallel, 4, 2, (1, 2)).unwrap();
+        (
+            point,
+            0b0101,
+            [(0b0101, 0), (0b0110, 1), (0b1001, 1), (0b1010, 2)],
+        )
+    }
+
+    #[test]
+    fn the_exact_step_law_is_the_hand_computed_one() {
+        let (point, start, outcomes) = parallel_4_2();
+        let law = step_kernel(point.rule, 4, start, &point.p);
+        let mut got: Vec<(u32, u32)> = law.iter().map(|t| (t.next, t.hops)).collect();
+        got.sort();
+        assert_eq!(got, outcomes);
+        #[cfg(feature = "mpfr")]
+        for t in &law {
+            assert_eq!(t.prob, rug::Rational::from((1, 4)));
+        }
+        assert_eq!(cells_string(4, start), "#.#.");
+        assert_eq!(cells_string(4, 0b1010), ".#.#");
+    }
+
+    #[test]
+    fn spread_starts_takes_evenly_spaced_configurations() {
+        // The 6 configurations of 2 particles on 4 cells, increasing: 0b0011, 0b0101,
+        // 0b0110, 0b1001, 0b1010, 0b1100. Three of them: indices 0, 2, 4.
+        let all = vec![0b0011, 0b0101, 0b0110, 0b1001, 0b1010, 0b1100];
+        assert_eq!(
+            spread_starts(4, 2, 3).unwrap(),
+            vec![0b0011, 0b0110, 0b1010]
+        );
+        assert_eq!(
+            spread_starts(4, 2, 5).unwrap(),
+            vec![0b0011, 0b0101, 0b0110, 0b1001, 0b1010]
+        );
+        assert_eq!(spread_starts(4, 2, 6).unwrap(), all);
+        assert_eq!(spread_starts(4, 2, 100).unwrap(), all);
+    }
+
+    #[test]
+    fn the_transition_test_passes_the_right_step_and_rejects_a_wrong_one() {
+        // The reference lattice, directly and through a closure, passes at the hand
+        // computed law above (4000 samples, alpha 1e-6); a simulator that never moves a
+        // particle, and one that moves the right particles but reports one hop too few,
+        // are rejected, and the report names the verdict and the worst start.
+        let (point, start, _) = parallel_4_2();
+        let starts = [start, 0b0011];
+        let report =
+            transition_test(&mut ReferenceLattice, &point, &starts, 4000, 7, 1e-6).unwrap();
+        assert!(report.passed(), "{}", report.summary());
+        report.assert_passed();
+        assert_eq!(report.starts[0].outcomes, 4);
+        assert_eq!(report.starts[0].chi_square.degrees_of_freedom, 3);
+        assert!(
+            report.summary().contains(": passed"),
+            "{}",
+            report.summary()
+        );
+        let mut via_closure = |rule: RingRule, cells: &mut [u8], p: f64, seed: u64| {
+            ReferenceLattice.step_from(rule, cells, p, seed).unwrap()
+        };
+        let report = transition_test(&mut via_closure, &point, &starts, 4000, 7, 1e-6).unwrap();
+        assert!(report.passed(), "{}", report.summary());
+        let mut frozen = |_rule: RingRule, _cells: &mut [u8], _p: f64, _seed: u64| 0u64;
+        let report = transition_test(&mut frozen, &point, &starts, 4000, 7, 1e-6).unwrap();
+        assert!(!report.passed());
+        assert!(report.starts.iter().all(|s| s.verdict == Verdict::Rejected));
+        assert!(
+            report.summary().contains("REJECTED"),
+            "{}",
+            report.summary()
+        );
+        let mut short = |rule: RingRule, cells: &mut [u8], p: f64, seed: u64| {
+            ReferenceLattice
+                .step_from(rule, cells, p, seed)
+                .unwrap()
+                .saturating_sub(1)
+        };
+        let report = transition_test(&mut short, &point, &starts, 4000, 7, 1e-6).unwrap();
+        assert!(!report.passed());
+        // From `#.#.`, `.##.` is reached by exactly one hop: with 0 hops it is an
+        // impossible outcome (the first in key order), named in the summary.
+        let s = &report.starts[0];
+        assert_eq!(s.chi_square.p_value, 0.0);
+        assert_eq!(s.chi_square.impossible.map(|x| x.0), Some((0b0110, 0)));
+        assert!(
+            report
+                .summary()
+                .contains("impossible outcome .##. with 0 hops seen"),
+            "{}",
+            report.summary()
+        );
+        assert_eq!(report.worst().unwrap().chi_square.p_value, 0.0);
+    }
+
+    #[test]
+    fn the_transition_test_refuses_bad_arguments_and_bad_simulators_naming_them() {
+        // The doc of transition_test, # Errors, one case each.
+        let (point, start, _) = parallel_4_2();
+        let lattice = &mut ReferenceLattice;
+        let err = |r: Result<TransitionReport, Error>| r.unwrap_err().to_string();
+        for alpha in [0.0, 1.0, f64::NAN] {
+            let e = err(transition_test(lattice, &point, &[start], 100, 1, alpha));
+            assert!(
+                e.contains(&format!("alpha = {alpha} is outside (0, 1)")),
+                "{e}"
+            );
+        }
+        let e = err(transition_test(lattice, &point, &[], 100, 1, 1e-6));
+        assert!(e.contains("number of starts = 0"), "{e}");
+        // MAX_TRANSITION_CELLS = 12: L = 12 is tested, L = 13 refused.
+        let edge = RingPoint::new(RingRule::Parallel, 12, 2, (1, 2)).unwrap();
+        assert!(transition_test(lattice, &edge, &[0b101], 400, 1, 1e-6)
+            .unwrap()
+            .passed());
+        let big = RingPoint::new(RingRule::Parallel, 13, 2, (1, 2)).unwrap();
+        let e = err(transition_test(lattice, &big, &[0b101], 100, 1, 1e-6));
+        assert!(e.contains("L = 13 exceeds 12"), "{e}");
+        // A start with the wrong number of particles, or a particle beyond cell L - 1.
+        for bad in [0b0111u32, 0b0001, 0b10001] {
+            let e = err(transition_test(lattice, &point, &[bad], 100, 1, 1e-6));
+            assert!(
+                e.contains(&format!(
+                    "start {bad:#b} is not a configuration of N = 2 particles on L = 4 cells"
+                )),
+                "{e}"
+            );
+        }
+        // A simulator that loses a particle, or writes a 2 (the particle count kept).
+        let mut loses = |_rule: RingRule, cells: &mut [u8], _p: f64, _seed: u64| {
+            cells.fill(0);
+            0u64
+        };
+        let e = err(transition_test(&mut loses, &point, &[start], 100, 1, 1e-6));
+        assert!(
+            e.contains("the simulator returned cells [0, 0, 0, 0]"),
+            "{e}"
+        );
+        let mut doubles = |_rule: RingRule, cells: &mut [u8], _p: f64, _seed: u64| {
+            cells.copy_from_slice(&[2, 0, 0, 0]);
+            0u64
+        };
+        let e = err(transition_test(
+            &mut doubles,
+            &point,
+            &[start],
+            100,
+            1,
+            1e-6,
+        ));
+        assert!(
+            e.contains("the simulator returned cells [2, 0, 0, 0]"),
+            "{e}"
+        );
+        // 10 samples of 4 outcomes of probability 1/4: each expected 2.5 < 5 times, all
+        // pooled into one cell, nothing to test.
+        let e = err(transition_test(lattice, &point, &[start], 10, 1, 1e-6));
+        assert!(
+            e.contains("10 samples per start are too few to test start #.#. (4 outcomes"),
+            "{e}"
+        );
+        // A deterministic step (rule-184 at p = 1) has one outcome: nothing to pool, and
+        // 10 samples suffice.
+        let det = RingPoint::new(RingRule::Rule184, 4, 2, (1, 1)).unwrap();
+        let report = transition_test(lattice, &det, &[start], 10, 1, 1e-6).unwrap();
+        assert!(report.passed(), "{}", report.summary());
+        assert_eq!(report.starts[0].outcomes, 1);
+    }
+
+    #[test]
+    fn holm_orders_the_starts_by_p_value() {
+        // Holm over the starts: the smallest p-value is compared with alpha / m, the next
+        // with alpha / (m - 1) (here m = 2: 0.5e-6 and 1e-6), each start keeps its place.
+        let (point, start, _) = parallel_4_2();
+        let report = transition_test(
+            &mut ReferenceLattice,
+            &point,
+            &[start, 0b0011],
+            4000,
+            7,
+            1e-6,
+        )
+        .unwrap();
+        let (a, b) = (&report.starts[0], &report.starts[1]);
+        assert_eq!((a.start, b.start), (start, 0b0011));
+        assert_eq!((a.samples, b.samples), (4000, 4000));
+        let (low, high) = if a.chi_square.p_value <= b.chi_square.p_value {
+            (a, b)
+        } else {
+            (b, a)
+        };
+        assert!((low.threshold - 0.5e-6).abs() < 1e-18, "{}", low.threshold);
+        assert!((high.threshold - 1e-6).abs() < 1e-18, "{}", high.threshold);
+        assert_eq!(report.worst().unwrap().start, low.start);
     }
 }
