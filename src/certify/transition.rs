@@ -733,6 +733,12 @@ mod tests {
             "{}",
             report.summary()
         );
+        // assert_passed panics on a rejected report, with the summary as its message.
+        let panic =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| report.assert_passed()))
+                .unwrap_err();
+        let message = panic.downcast_ref::<String>().cloned().unwrap_or_default();
+        assert!(message.contains("REJECTED"), "{message}");
         let mut short = |rule: RingRule, cells: &mut [u8], p: f64, seed: u64| {
             ReferenceLattice
                 .step_from(rule, cells, p, seed)
