@@ -650,7 +650,7 @@ pub(crate) mod tests {
         // the power gate meaningless).
         let ok = cp("a", 0.5, spread(0.5));
         for alpha in [0.0, 1.0, -1e-6, 1.5, f64::NAN] {
-            let err = certify_checkpoints(&[ok.clone()], alpha).unwrap_err();
+            let err = certify_checkpoints(std::slice::from_ref(&ok), alpha).unwrap_err();
             assert!(
                 err.to_string()
                     .contains(&format!("alpha = {alpha} is outside (0, 1)")),
@@ -670,7 +670,7 @@ pub(crate) mod tests {
             );
         }
         // The smallest and largest admissible values are accepted.
-        assert!(certify_checkpoints(&[ok.clone()], 1.0 - 1e-12).is_ok());
+        assert!(certify_checkpoints(std::slice::from_ref(&ok), 1.0 - 1e-12).is_ok());
         let tiny = Checkpoint {
             max_bias: f64::MIN_POSITIVE,
             ..ok
