@@ -161,10 +161,41 @@ pub fn decimal_from_digits(negative: bool, digits: &str, exp: i64) -> String {
     out
 }
 
+/// `(-1)^negative n / d` as an exact decimal `0.DIGITS x 10^exp` (trailing zeros
+/// removed, `(false, "0", 1)` for zero), when `n / d` in lowest terms terminates (`d =
+/// 2^a 5^b`) and its digits `n 10^k / d`, `k = max(a, b)`, fit in 128 bits; `None`
+/// otherwise, and for `d = 0`.
+pub fn terminating_digits_u128(negative: bool, n: u128, d: u128) -> Option<(bool, String, i64)> {
+    if d == 0 {
+        return None;
+    }
+    if n == 0 {
+        return Some((false, "0".into(), 1));
+    }
+    let twos = d.trailing_zeros();
+    let mut rest = d >> twos;
+    let mut fives = 0u32;
+    while rest.is_multiple_of(5) {
+        rest /= 5;
+        fives += 1;
+    }
+    if rest != 1 {
+        return None;
+    }
+    let k = twos.max(fives);
+    // d divides 10^k, so n 10^k / d = n (10^k / d) is an integer.
+    let scaled = n.checked_mul(10u128.checked_pow(k)? / d)?;
+    let mut s = scaled.to_string();
+    let exp = s.len() as i64 - i64::from(k);
+    while s.len() > 1 && s.ends_with('0') {
+        s.pop();
+    }
+    Some((negative, s, exp))
+}
+
 #[cfg(feature = "mpfr")]
 mod rational {
-    use super::decimal_from_digits;
-    use crate::scalar::SmallExact;
+    use super::{decimal_from_digits, terminating_digits_u128};
     use rug::{Integer, Rational};
 
     /// `q` as an exact decimal when its denominator is `2^a 5^b` (trailing zeros
@@ -177,11 +208,11 @@ mod rational {
     }
 
     /// `q = 0.DIGITS x 10^exp` exactly, when it terminates; `("0", 1)` for zero.
-    /// In 128-bit integers ([`SmallExact::terminating_digits`], the same digits) when
-    /// `q` and its scaled digits fit there, else with GMP.
+    /// In 128-bit integers ([`terminating_digits_u128`]; a `Rational` is in lowest
+    /// terms) when `q` and its scaled digits fit there, else with GMP.
     pub fn terminating_digits(q: &Rational) -> Option<(bool, String, i64)> {
         if let (Some(n), Some(d)) = (q.numer().to_i128(), q.denom().to_u128()) {
-            let small = SmallExact::new(n.is_negative(), n.unsigned_abs(), d).terminating_digits();
+            let small = terminating_digits_u128(n.is_negative(), n.unsigned_abs(), d);
             if small.is_some() {
                 return small;
             }
@@ -409,5 +440,11 @@ mod tests {
             terminating += usize::from(small.is_some());
         }
         assert!(terminating > 1000, "{terminating}");
+        // A zero denominator has no decimal (and must not loop on its factors of 5).
+        assert_eq!(terminating_digits_u128(false, 1, 0), None);
+        assert_eq!(
+            terminating_digits_u128(true, 0, 7),
+            Some((false, "0".into(), 1))
+        );
     }
 }

@@ -55,31 +55,11 @@ impl SmallExact {
     }
     /// The value as an exact decimal `0.DIGITS x 10^exp` (trailing zeros removed,
     /// `("0", 1)` for zero), when it terminates and `DIGITS` fits the 128-bit
-    /// arithmetic: the form of [`crate::format`]'s `terminating_digits`.
+    /// arithmetic ([`crate::format::terminating_digits_u128`]: the form of
+    /// [`crate::format`]'s `terminating_digits`).
     pub fn terminating_digits(&self) -> Option<(bool, String, i64)> {
         let (neg, n, d) = self.0?;
-        if n == 0 {
-            return Some((false, "0".into(), 1));
-        }
-        let twos = d.trailing_zeros();
-        let mut rest = d >> twos;
-        let mut fives = 0u32;
-        while rest % 5 == 0 {
-            rest /= 5;
-            fives += 1;
-        }
-        if rest != 1 {
-            return None;
-        }
-        let k = twos.max(fives);
-        // d divides 10^k, so n 10^k / d = n (10^k / d) is an integer.
-        let scaled = n.checked_mul(10u128.checked_pow(k)? / d)?;
-        let mut s = scaled.to_string();
-        let exp = s.len() as i64 - i64::from(k);
-        while s.len() > 1 && s.ends_with('0') {
-            s.pop();
-        }
-        Some((neg, s, exp))
+        crate::format::terminating_digits_u128(neg, n, d)
     }
     fn from_f64(x: f64) -> SmallExact {
         if !x.is_finite() {
