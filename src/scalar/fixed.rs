@@ -1738,6 +1738,21 @@ mod tests {
         }
     }
 
+    /// Two random operands, their exponents close together most of the time
+    /// (cancellation, carries).
+    fn random_pair(rng: &mut Pcg64) -> (Dyadic<3>, Dyadic<3>) {
+        let (a, b) = (random_dyadic(rng), random_dyadic(rng));
+        let b = if rng.random_bool(0.7) {
+            Dyadic {
+                exp: a.exp + rng.random_range(-70i64..70),
+                ..b
+            }
+        } else {
+            b
+        };
+        (a, b)
+    }
+
     fn point(d: Dyadic<3>) -> F3 {
         F3::of(Some((d, d)))
     }
@@ -1747,16 +1762,7 @@ mod tests {
         let mut rng = Pcg64::seed_from_u64(17);
         let mut checked = [0u32; 5];
         for _ in 0..20_000 {
-            let (a, b) = (random_dyadic(&mut rng), random_dyadic(&mut rng));
-            // Exponents close together most of the time (cancellation, carries).
-            let b = if rng.random_bool(0.7) {
-                Dyadic {
-                    exp: a.exp + rng.random_range(-70i64..70),
-                    ..b
-                }
-            } else {
-                b
-            };
+            let (a, b) = random_pair(&mut rng);
             let (x, y) = (point(a), point(b));
             let (qa, qb) = (exact(&a), exact(&b));
             let sum = x + &y;
@@ -1861,15 +1867,7 @@ mod tests {
         let mut rng = Pcg64::seed_from_u64(31);
         let mut checked = [0u32; 5];
         for _ in 0..20_000 {
-            let (a, b) = (random_dyadic(&mut rng), random_dyadic(&mut rng));
-            let b = if rng.random_bool(0.7) {
-                Dyadic {
-                    exp: a.exp + rng.random_range(-70i64..70),
-                    ..b
-                }
-            } else {
-                b
-            };
+            let (a, b) = random_pair(&mut rng);
             let (x, y) = (ball(a), ball(b));
             let (qa, qb) = (exact(&a), exact(&b));
             let sum = Rational::from(&qa + &qb);
