@@ -163,8 +163,8 @@ pub fn decimal_from_digits(negative: bool, digits: &str, exp: i64) -> String {
 
 /// `(-1)^negative n / d` as an exact decimal `0.DIGITS x 10^exp` (trailing zeros
 /// removed, `(false, "0", 1)` for zero), when `n / d` in lowest terms terminates (`d =
-/// 2^a 5^b`) and its digits `n 10^k / d`, `k = max(a, b)`, fit in 128 bits; `None`
-/// otherwise, and for `d = 0`.
+/// 2^a 5^b`) and both `10^k`, `k = max(a, b)`, and its digits `n 10^k / d` fit in 128
+/// bits; `None` otherwise, and for `d = 0`.
 pub fn terminating_digits_u128(negative: bool, n: u128, d: u128) -> Option<(bool, String, i64)> {
     if d == 0 {
         return None;
@@ -187,7 +187,8 @@ pub fn terminating_digits_u128(negative: bool, n: u128, d: u128) -> Option<(bool
     let scaled = n.checked_mul(10u128.checked_pow(k)? / d)?;
     let mut s = scaled.to_string();
     let exp = s.len() as i64 - i64::from(k);
-    while s.len() > 1 && s.ends_with('0') {
+    // n != 0, so the leading digit is not 0 and the stripping stops before it.
+    while s.ends_with('0') {
         s.pop();
     }
     Some((negative, s, exp))
@@ -423,6 +424,10 @@ mod tests {
             Rational::from((u128::MAX, 1u128 << 127)),
             Rational::from((1, Integer::from(Integer::u_pow_u(5, 55)))),
             Rational::from((i128::MIN, 1)),
+            // Integers with trailing zeros: 10 = 0.1 x 10^2, -1200 = -0.12 x 10^4.
+            Rational::from(10),
+            Rational::from(-1200),
+            Rational::from((3000, 7)),
         ];
         for _ in 0..2000 {
             let n: i64 = rng.random_range(-1_000_000_000..1_000_000_000);
@@ -435,9 +440,23 @@ mod tests {
         }
         let mut terminating = 0;
         for q in &cases {
-            let small = terminating_digits(q);
-            assert_eq!(small, rational::terminating_digits_gmp(q), "{q}");
-            terminating += usize::from(small.is_some());
+            let gmp = rational::terminating_digits_gmp(q);
+            assert_eq!(terminating_digits(q), gmp, "{q}");
+            // The 128-bit path itself (the GMP fallback would hide a wrong `None`): GMP's
+            // answer wherever 10^k (k <= 38) and the digits n 10^k / d fit in 128 bits,
+            // else `None`.
+            if let (Some(n), Some(d)) = (q.numer().to_i128(), q.denom().to_u128()) {
+                let (mut rest, mut k2, mut k5) = (Integer::from(d), 0u32, 0u32);
+                k2 += rest.remove_factor_mut(&Integer::from(2));
+                k5 += rest.remove_factor_mut(&Integer::from(5));
+                let scaled = Integer::from(n.unsigned_abs())
+                    * Integer::from(Integer::u_pow_u(10, k2.max(k5)))
+                    / Integer::from(d);
+                let fits = rest == 1 && k2.max(k5) <= 38 && scaled.to_u128().is_some();
+                let u = terminating_digits_u128(n.is_negative(), n.unsigned_abs(), d);
+                assert_eq!(u, if fits { gmp.clone() } else { None }, "{q}");
+            }
+            terminating += usize::from(gmp.is_some());
         }
         assert!(terminating > 1000, "{terminating}");
         // A zero denominator has no decimal (and must not loop on its factors of 5).

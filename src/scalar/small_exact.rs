@@ -217,3 +217,20 @@ impl Real for SmallExact {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn terminating_digits_are_the_exact_decimal() {
+        // 199/10000 = 0.0199 (rho_ca at rho = 1/100, by hand): 0.199 x 10^-1; -7/40 =
+        // -0.175; 0 is ("0", 1); 1/3 does not terminate; undecided has no digits.
+        let d = |n: u128, d: u128, neg: bool| SmallExact::new(neg, n, d).terminating_digits();
+        assert_eq!(d(199, 10_000, false), Some((false, "199".into(), -1)));
+        assert_eq!(d(7, 40, true), Some((true, "175".into(), 0)));
+        assert_eq!(d(0, 5, true), Some((false, "0".into(), 1)));
+        assert_eq!(d(1, 3, false), None);
+        assert_eq!(SmallExact::undecided().terminating_digits(), None);
+    }
+}
