@@ -422,3 +422,218 @@ impl core::fmt::Display for OpenRule {
         f.write_str(self.cli_name())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(feature = "mpfr")]
+    use crate::scalar::Exact;
+
+    #[cfg(feature = "mpfr")]
+    fn q(n: i64, d: i64) -> Exact {
+        Exact::new(Rational::from((n, d)))
+    }
+
+    /// A room that supplies only the required items (kernel, step): what a new rule's
+    /// room inherits before it adds any knowledge.
+    struct Bare;
+
+    impl OpenLaw for Bare {
+        #[cfg(feature = "mpfr")]
+        fn kernel(_l: u32, _config: u32, _rates: &OpenRates) -> Vec<Transition> {
+            Vec::new()
+        }
+        fn step<R: Rng + ?Sized>(_chain: &mut OpenChain, _coins: &OpenCoins, _rng: &mut R) -> u64 {
+            0
+        }
+    }
+
+    #[test]
+    fn a_room_without_open_knowledge_claims_no_phase_no_limit_and_no_closed_form() {
+        // The trait's documented defaults: no limit law (every condition and phase value
+        // `None`, so `classify` and `limit` answer `None` rather than a phase), no
+        // finite-L closed form, profile or enclosure ("the default `None` never decides
+        // wrongly"), one kernel application per step and at most one exit per step.
+        assert!(!Bare::HAS_LIMIT);
+        assert_eq!(Bare::check_open(7), Ok(()));
+        let p = 0.75f64;
+        assert_eq!(Bare::critical_rate(&p), None);
+        assert_eq!(Bare::critical_exit_rate(&p), None);
+        assert_eq!(Bare::entry_limited(&0.25, &p), None);
+        assert_eq!(Bare::exit_limited(&0.25, &p), None);
+        assert!(Bare::low_density(&0.25, &p).is_none());
+        assert!(Bare::high_density(&0.25, &p).is_none());
+        assert!(Bare::maximal_current(&p).is_none());
+        assert_eq!(classify::<Bare, f64>(&0.25, &0.5, &p), None);
+        assert_eq!(limit::<Bare, f64>(&0.25, &0.5, &p), None);
+        for phase in [
+            Phase::LowDensity,
+            Phase::HighDensity,
+            Phase::MaximalCurrent,
+            Phase::Coexistence,
+        ] {
+            assert_eq!(limit_in::<Bare, f64>(phase, &0.25, &0.25, &p), None);
+        }
+        assert_eq!(Bare::kernel_per_step(5), 1);
+        assert_eq!(Bare::max_exits_per_step(5), 1);
+        assert_eq!(
+            (
+                Bare::PROFILE_MAX_L,
+                Bare::CLOSED_FORM_MAX_L,
+                Bare::ENCLOSURE_MAX_L
+            ),
+            (0, 0, 0)
+        );
+        #[cfg(feature = "mpfr")]
+        {
+            let rates = OpenRates {
+                alpha: Rational::from((1, 3)),
+                beta: Rational::from((1, 2)),
+                p: Rational::from((3, 4)),
+            };
+            assert_eq!(Bare::closed_form_current(3, &rates), None);
+            assert_eq!(Bare::closed_form_profile(3, &rates), None);
+            assert_eq!(Bare::current_enclosure(3, &rates, 64), None);
+        }
+    }
+
+    #[test]
+    fn phases_and_rules_print_their_cli_names() {
+        // `open phase` prints the phase's CLI name (Phase::cli_name's doc); Display is the
+        // same name, and the four are distinct.
+        let phases = [
+            (Phase::LowDensity, "low-density"),
+            (Phase::HighDensity, "high-density"),
+            (Phase::MaximalCurrent, "maximal-current"),
+            (Phase::Coexistence, "coexistence"),
+        ];
+        for (phase, name) in phases {
+            assert_eq!(phase.cli_name(), name);
+            assert_eq!(phase.to_string(), name);
+        }
+        for &rule in OpenRule::ALL {
+            assert_eq!(rule.to_string(), rule.cli_name());
+            assert_eq!(OpenRule::from_name(rule.cli_name()), Ok(rule));
+        }
+        // The literal site sweeps are the ordered rules (OpenRule::from_name's doc).
+        assert_eq!(
+            OpenRule::from_name("backward-sweep"),
+            Ok(OpenRule::BackwardOrdered)
+        );
+        assert_eq!(
+            OpenRule::from_name("forward-sweep"),
+            Ok(OpenRule::ForwardOrdered)
+        );
+        let err = OpenRule::from_name("shuffled").unwrap_err().to_string();
+        assert!(err.contains("shuffled"), "{err}");
+    }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn the_exit_critical_rate_is_the_entry_one_and_bounds_the_high_density_phase() {
+        // DESIGN.md 2.8: beta_c(p) = alpha_c(p) for every rule (the particle-hole mirror),
+        // alpha_c = p/2 for random-sequential and 1 - sqrt(1 - p) for the others; at
+        // p = 3/4 by hand: 3/8 and 1 - sqrt(1/4) = 1/2 (both exact in f64); rule-184
+        // (p = 1): 1 - sqrt(0) = 1.
+        for &rule in OpenRule::ALL {
+            let p = if rule == OpenRule::Rule184 { 1.0 } else { 0.75 };
+            let want = match rule {
+                OpenRule::RandomSequential => 0.375,
+                OpenRule::Rule184 => 1.0,
+                _ => 0.5,
+            };
+            assert_eq!(rule.critical_rate(&p), Some(want), "{rule}");
+            assert_eq!(rule.critical_exit_rate(&p), Some(want), "{rule}");
+        }
+        // The HD phase ends exactly at beta_c (exact rationals decide it): at alpha = 1,
+        // beta just below beta_c is high density, beta = beta_c maximal current.
+        for (rule, bc) in [
+            (OpenRule::RandomSequential, q(3, 8)),
+            (OpenRule::Parallel, q(1, 2)),
+            (OpenRule::BackwardOrdered, q(1, 2)),
+            (OpenRule::SublatticeParallel, q(1, 2)),
+        ] {
+            let (one, p) = (q(1, 1), q(3, 4));
+            let below = bc.clone() - &q(1, 100);
+            assert_eq!(
+                rule.phase(&one, &below, &p),
+                Some(Phase::HighDensity),
+                "{rule}"
+            );
+            assert_eq!(
+                rule.phase(&one, &bc, &p),
+                Some(Phase::MaximalCurrent),
+                "{rule}"
+            );
+        }
+    }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn coexistence_carries_both_densities_and_their_mean_as_the_bulk() {
+        // backward-ordered, alpha = beta = 1/5 < alpha_c = 1/2 at p = 3/4 (the room's
+        // formulas, src/models/backward_ordered/open.rs, by hand): J = alpha (p - alpha) /
+        // (p (1 - alpha)) = 11/60; rho_LD = alpha/p = 4/15 (holes 11/15); rho_HD =
+        // (p - beta)/(p (1 - beta)) = 11/12 (holes beta (1-p)/(p (1 - beta)) = 1/12). The
+        // delocalised wall averages them: rho = (4/15 + 11/12)/2 = 71/120, holes
+        // (11/15 + 1/12)/2 = 49/120. Not 1/2: this rule is not particle-hole symmetric.
+        let (a, p) = (q(1, 5), q(3, 4));
+        let lim = OpenRule::BackwardOrdered.limit(&a, &a, &p).unwrap();
+        assert_eq!(lim.phase, Phase::Coexistence);
+        assert_eq!(lim.current, q(11, 60));
+        assert_eq!(lim.densities, (q(4, 15), q(11, 12)));
+        assert_eq!(lim.bulk.r, q(71, 120));
+        assert_eq!(lim.bulk.h, q(49, 120));
+        // random-sequential (DESIGN.md 2.8), alpha = beta = 1/4, p = 3/4: J = alpha (1 -
+        // alpha/p) = 1/6, rho_LD = alpha/p = 1/3, rho_HD = 1 - beta/p = 2/3, mean 1/2.
+        let (a, p) = (q(1, 4), q(3, 4));
+        let lim = OpenRule::RandomSequential.limit(&a, &a, &p).unwrap();
+        assert_eq!(lim.phase, Phase::Coexistence);
+        assert_eq!(lim.current, q(1, 6));
+        assert_eq!(lim.densities, (q(1, 3), q(2, 3)));
+        assert_eq!((lim.bulk.r, lim.bulk.h), (q(1, 2), q(1, 2)));
+        // Outside coexistence both densities are the bulk: random-sequential LD at
+        // alpha = 1/4, beta = 1/2, p = 3/4: rho = alpha/p = 1/3.
+        let lim = OpenRule::RandomSequential
+            .limit(&q(1, 4), &q(1, 2), &q(3, 4))
+            .unwrap();
+        assert_eq!(lim.phase, Phase::LowDensity);
+        assert_eq!(lim.densities, (q(1, 3), q(1, 3)));
+        assert_eq!(lim.bulk.h, q(2, 3));
+    }
+
+    #[test]
+    fn rates_are_accepted_on_zero_one_closed_at_one_and_refused_naming_the_value() {
+        // check_rates' doc: each of alpha, beta, p in (0, 1].
+        let rule = OpenRule::Parallel;
+        assert_eq!(rule.check_rates(1.0, 1.0, 1.0), Ok(()));
+        assert_eq!(rule.check_rates(1e-300, 0.5, 0.75), Ok(()));
+        for (a, b, p, name) in [
+            (0.0, 0.5, 0.75, "alpha = 0"),
+            (0.5, 1.0 + f64::EPSILON, 0.75, "beta = 1.0000000000000002"),
+            (0.5, 0.5, -0.25, "p = -0.25"),
+            (f64::NAN, 0.5, 0.75, "alpha = NaN"),
+        ] {
+            let err = rule.check_rates(a, b, p).unwrap_err().to_string();
+            assert!(err.contains(name), "{err}");
+        }
+        #[cfg(feature = "mpfr")]
+        {
+            let r = |a: (i64, i64), b: (i64, i64), p: (i64, i64)| OpenRates {
+                alpha: Rational::from(a),
+                beta: Rational::from(b),
+                p: Rational::from(p),
+            };
+            assert_eq!(rule.check_exact_rates(&r((1, 1), (1, 1), (1, 1))), Ok(()));
+            assert_eq!(rule.check_exact_rates(&r((1, 3), (1, 2), (3, 4))), Ok(()));
+            for (rates, name) in [
+                (r((0, 1), (1, 2), (3, 4)), "alpha = 0"),
+                (r((1, 3), (4, 3), (3, 4)), "beta = 4/3"),
+                (r((1, 3), (1, 2), (-1, 3)), "p = -1/3"),
+            ] {
+                let err = rule.check_exact_rates(&rates).unwrap_err().to_string();
+                assert!(err.contains(name), "{err}");
+            }
+        }
+    }
+}
