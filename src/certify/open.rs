@@ -88,7 +88,9 @@ impl OpenPoint {
         Ok(())
     }
 
-    /// `parallel open L=8 alpha=1/3 beta=1/2 p=3/4`.
+    /// The chain and its exact rates as printed in the certificate, e.g.
+    /// `parallel open L=8 alpha=1/3 beta=0.5 p=0.75` (a terminating fraction as its exact
+    /// decimal, [`crate::format::exact_rational`]).
     pub fn label(&self) -> String {
         use crate::format::exact_rational as x;
         format!(
@@ -717,4 +719,396 @@ pub fn certify_open_replicas(
         c.max_bias = max_bias;
     }
     certify_checkpoints(&checkpoints, alpha)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::certify::{Verdict, DEFAULT_MAX_BIAS};
+
+    fn rates(a: (i64, i64), b: (i64, i64), p: (i64, i64)) -> OpenRates {
+        OpenRates {
+            alpha: Rational::from(a),
+            beta: Rational::from(b),
+            p: Rational::from(p),
+        }
+    }
+
+    /// A chain written out by hand: `moves[x]` = `(next, exits, probability)`.
+    type Moves = Vec<Vec<(usize, u32, f64)>>;
+
+    /// The stationary law of `moves` by power iteration (the hand chains are aperiodic).
+    fn stationary(moves: &Moves) -> Vec<f64> {
+        let n = moves.len();
+        let mut pi = vec![1.0 / n as f64; n];
+        for _ in 0..20_000 {
+            let mut next = vec![0.0; n];
+            for (x, row) in moves.iter().enumerate() {
+                for &(y, _, q) in row {
+                    next[y] += pi[x] * q;
+                }
+            }
+            pi = next;
+        }
+        pi
+    }
+
+    /// The exact law of `S_T = sum_t reward(next_t, exits_t)` over `t` steps from the
+    /// stationary law, by dynamic programming over (configuration, S): its variance and
+    /// fourth cumulant (the reference of [`OpenPoint::exit_variance`] and
+    /// [`OpenPoint::site_variances`], independent of `markov::additive_functional`).
+    fn cumulants(moves: &Moves, t: usize, reward: &dyn Fn(usize, u32) -> usize) -> (f64, f64) {
+        let n = moves.len();
+        let pi = stationary(moves);
+        let mut dist = vec![vec![0.0; t + 1]; n];
+        for x in 0..n {
+            dist[x][0] = pi[x];
+        }
+        for _ in 0..t {
+            let mut next = vec![vec![0.0; t + 1]; n];
+            for (x, row) in moves.iter().enumerate() {
+                for (s, &w) in dist[x].iter().enumerate() {
+                    if w == 0.0 {
+                        continue;
+                    }
+                    for &(y, e, q) in row {
+                        next[y][s + reward(y, e)] += w * q;
+                    }
+                }
+            }
+            dist = next;
+        }
+        let law: Vec<f64> = (0..=t).map(|s| dist.iter().map(|d| d[s]).sum()).collect();
+        let mean: f64 = law.iter().enumerate().map(|(s, w)| s as f64 * w).sum();
+        let m = |k: i32| -> f64 {
+            law.iter()
+                .enumerate()
+                .map(|(s, w)| (s as f64 - mean).powi(k) * w)
+                .sum()
+        };
+        let (m2, m4) = (m(2), m(4));
+        (m2, m4 - 3.0 * m2 * m2)
+    }
+
+    fn exact(v: VarianceReference) -> (f64, f64, String) {
+        match v {
+            VarianceReference::Exact {
+                variance,
+                excess_kurtosis,
+                source,
+            } => (variance, excess_kurtosis, source),
+            other => panic!("expected an exact reference: {other:?}"),
+        }
+    }
+
+    fn close(x: f64, want: f64, rel: f64) -> bool {
+        (x - want).abs() <= rel * want.abs()
+    }
+
+    /// Parallel, L = 2, by hand (DESIGN.md 2.8: every move decided on the time-t
+    /// configuration): configurations as bits (bit 0 = site 1), alpha = 1/3, beta = 3/5,
+    /// p = 3/4.
+    fn parallel_two_sites() -> Moves {
+        let (a, b, p) = (1.0 / 3.0, 0.6, 0.75);
+        vec![
+            // 00: entry
+            vec![(0b01, 0, a), (0b00, 0, 1.0 - a)],
+            // site 1 occupied, 2 empty: the hop (the entry is blocked)
+            vec![(0b10, 0, p), (0b01, 0, 1.0 - p)],
+            // site 2 occupied, 1 empty: entry and exit independently
+            vec![
+                (0b01, 1, a * b),
+                (0b11, 0, a * (1.0 - b)),
+                (0b00, 1, (1.0 - a) * b),
+                (0b10, 0, (1.0 - a) * (1.0 - b)),
+            ],
+            // both occupied: the exit only (the hop is blocked at time t)
+            vec![(0b01, 1, b), (0b11, 0, 1.0 - b)],
+        ]
+    }
+
+    #[test]
+    fn the_exact_variances_are_those_of_the_chain_written_by_hand() {
+        // exit_variance's doc: Var J_r = Var(S_T) / T^2 and the excess kurtosis
+        // T c_4 / Var(S_T)^2, S_T the exits over T counted steps from the stationary law;
+        // site_variances: the same for the occupation count of each site after each step.
+        // Reference: the exact law of S_T by dynamic programming over the hand-written
+        // chain (f64). The variance is exact at every T (1e-9 relative); the kurtosis uses
+        // the fourth cumulant's rate c_4 (checked below against the DP's). T is large
+        // enough that Var(S_T) is above MIN_HOP_VARIANCE (below it the test is skipped).
+        let pt = OpenPoint::new(OpenRule::Parallel, 2, rates((1, 3), (3, 5), (3, 4))).unwrap();
+        let moves = parallel_two_sites();
+        for t in [2500usize, 4001] {
+            let (var, _, source) = exact(pt.exit_variance(t as u64).unwrap());
+            let (v, _) = cumulants(&moves, t, &|_, e| e as usize);
+            let tt = (t * t) as f64;
+            assert!(close(var * tt, v, 1e-9), "T = {t}: {} vs {v}", var * tt);
+            assert!(source.contains(&format!("T = {t}")), "{source}");
+            let sites = pt.site_variances(t as u64).unwrap();
+            assert_eq!(sites.len(), 2);
+            for (i, s) in sites.into_iter().enumerate() {
+                let (var, _, source) = exact(s);
+                let (v, _) = cumulants(&moves, t, &|y, _| (y >> i) & 1);
+                assert!(close(var * tt, v, 1e-9), "site {}, T = {t}", i + 1);
+                assert!(
+                    source.contains(&format!("occupation of site {}", i + 1)),
+                    "{source}"
+                );
+            }
+        }
+        // The kurtosis is T c_4 / Var(S_T)^2 with c_4 the fourth cumulant's rate: the
+        // reference rate is the growth of kappa_4(S_T) from T to 2T, which cancels its
+        // constant boundary term (kappa_4(S_T) = T c_4 + b + exponentially small).
+        let t = 2500usize;
+        for (what, reward) in [
+            (
+                "exits",
+                &(|_: usize, e: u32| e as usize) as &dyn Fn(usize, u32) -> usize,
+            ),
+            ("site 2", &|y: usize, _: u32| (y >> 1) & 1),
+        ] {
+            let (_, k4_t) = cumulants(&moves, t, reward);
+            let (_, k4_2t) = cumulants(&moves, 2 * t, reward);
+            let want = (k4_2t - k4_t) / t as f64;
+            let reference = if what == "exits" {
+                pt.exit_variance(t as u64).unwrap()
+            } else {
+                pt.site_variances(t as u64).unwrap().remove(1)
+            };
+            let (var, kurt, _) = exact(reference);
+            let var_s = var * (t * t) as f64;
+            let c4 = kurt * var_s * var_s / t as f64;
+            assert!(close(c4, want, 1e-6), "{what}: c_4 = {c4} vs {want}");
+        }
+    }
+
+    #[test]
+    fn the_exit_count_is_the_reward_even_when_the_site_stays_occupied() {
+        // Backward-ordered, L = 1 (exit first, then the entry, module docs of its room):
+        // an occupied site can lose its particle and take a new one in the same step, an
+        // exit without a change of configuration. By hand, alpha = 1/3, beta = 3/5:
+        let (a, b) = (1.0 / 3.0, 0.6);
+        let moves: Moves = vec![
+            vec![(1, 0, a), (0, 0, 1.0 - a)],
+            vec![(1, 1, b * a), (1, 0, 1.0 - b), (0, 1, b * (1.0 - a))],
+        ];
+        let pt =
+            OpenPoint::new(OpenRule::BackwardOrdered, 1, rates((1, 3), (3, 5), (3, 4))).unwrap();
+        for t in [2500usize, 4001] {
+            let (var, _, _) = exact(pt.exit_variance(t as u64).unwrap());
+            let (v, _) = cumulants(&moves, t, &|_, e| e as usize);
+            assert!(close(var * (t * t) as f64, v, 1e-9), "T = {t}");
+        }
+        // Random-sequential, L = 1 (DESIGN.md 2.8): a step is L + 1 = 2 elementary
+        // updates, each picking the entry or the exit bond with probability 1/2; the
+        // variance of the exits over T steps is that of 2 T elementary updates.
+        let moves: Moves = vec![
+            vec![(1, 0, a / 2.0), (0, 0, 1.0 - a / 2.0)],
+            vec![(0, 1, b / 2.0), (1, 0, 1.0 - b / 2.0)],
+        ];
+        let pt =
+            OpenPoint::new(OpenRule::RandomSequential, 1, rates((1, 3), (3, 5), (3, 4))).unwrap();
+        for t in [2500usize, 4001] {
+            let (var, _, _) = exact(pt.exit_variance(t as u64).unwrap());
+            let (v, _) = cumulants(&moves, 2 * t, &|_, e| e as usize);
+            assert!(close(var * (t * t) as f64, v, 1e-9), "T = {t}");
+        }
+        // Its profile is sampled once per step, its kernel is one update: no exact site
+        // variance, one reason per site.
+        let sites = pt.site_variances(4001).unwrap();
+        assert_eq!(sites.len(), 1);
+        assert!(
+            matches!(&sites[0], VarianceReference::Skipped(why) if why.contains("elementary update")),
+            "{sites:?}"
+        );
+    }
+
+    #[test]
+    fn checkpoints_are_labelled_with_the_chain_and_its_rates_as_given() {
+        // The certificate's rows name the chain: rule, L and the exact rates printed
+        // exactly (`format::exact_rational`: a terminating fraction as its decimal), then
+        // what the row tests.
+        let pt = OpenPoint::new(OpenRule::Parallel, 8, rates((1, 3), (1, 2), (3, 4))).unwrap();
+        let name = "parallel open L=8 alpha=1/3 beta=0.5 p=0.75";
+        assert_eq!(pt.label(), name);
+        let profiles = vec![vec![0.5; 8]; 3];
+        let cps = pt.checkpoints(vec![0.2; 3], Some(&profiles)).unwrap();
+        assert_eq!(cps.len(), 9);
+        assert_eq!(cps[0].label, format!("{name} current"));
+        assert_eq!(cps[8].label, format!("{name} site 8 density"));
+    }
+
+    #[test]
+    fn the_exact_variances_stop_at_their_documented_lengths() {
+        // PROFILE_VARIANCE_MAX_L = 8: the site densities of a chain of 8 sites get their
+        // exact variance, 9 sites are skipped naming the limit.
+        let r = || rates((1, 3), (3, 5), (3, 4));
+        let at = OpenPoint::new(OpenRule::Parallel, PROFILE_VARIANCE_MAX_L, r()).unwrap();
+        let sites = at.site_variances(100_000).unwrap();
+        assert_eq!(sites.len(), 8);
+        for s in sites {
+            assert!(matches!(s, VarianceReference::Exact { .. }), "{s:?}");
+        }
+        let beyond = OpenPoint::new(OpenRule::Parallel, PROFILE_VARIANCE_MAX_L + 1, r()).unwrap();
+        let sites = beyond.site_variances(100_000).unwrap();
+        assert_eq!(sites.len(), 9);
+        for s in sites {
+            match s {
+                VarianceReference::Skipped(why) => assert!(why.contains("L <= 8"), "{why}"),
+                other => panic!("expected a skip: {other:?}"),
+            }
+        }
+    }
+
+    /// Rule-184 (p = 1) with alpha = beta = 1 on two sites is deterministic: by hand, the
+    /// closed class is the 2-cycle `site 1 occupied -> site 2 occupied (+ an entry) -> ...`
+    /// with one exit every two steps, J = 1/2, and T = 1000 steps from either state give
+    /// exactly 500 exits (exact variance 0: no variance test).
+    fn deterministic_point() -> OpenPoint {
+        OpenPoint::new(OpenRule::Rule184, 2, rates((1, 1), (1, 1), (1, 1))).unwrap()
+    }
+
+    #[test]
+    fn identical_replicas_are_judged_at_the_one_exit_resolution() {
+        // Checkpoint::resolution: identical replicas (standard error 0) are certified
+        // within one exit (1/T) of the exact current and rejected beyond it. A simulator
+        // two exits off in every replica must not be certified.
+        let pt = deterministic_point();
+        assert_eq!(pt.exact_current().unwrap(), 0.5);
+        // A variance of 0 has no chi-square level: skipped, with the reason.
+        match pt.exit_variance(1000).unwrap() {
+            VarianceReference::Skipped(why) => assert!(why.contains("below"), "{why}"),
+            other => panic!("expected a skip: {other:?}"),
+        }
+        let budget = Budget {
+            replicas: 12,
+            steps: 1000,
+            burn_in: Some(0),
+            max_bias: DEFAULT_MAX_BIAS,
+        };
+        let verdict = |exits: u64| {
+            let mut sim = |r: &OpenReplica<'_>| OpenRun {
+                exits,
+                steps: r.steps,
+                occupation: Vec::new(),
+            };
+            let cert =
+                certify_open(&mut sim, std::slice::from_ref(&pt), &budget, 7, 1e-6, false).unwrap();
+            cert.results[0].verdict
+        };
+        assert_eq!(verdict(500), Verdict::Certified);
+        assert_eq!(verdict(502), Verdict::Rejected);
+        assert_eq!(verdict(498), Verdict::Rejected);
+        // The same through measured currents with T known (the CLI's path).
+        let measured = |c: f64, steps: Option<u64>| {
+            let currents = OpenCurrents {
+                currents: vec![c; 12],
+                steps,
+            };
+            certify_open_replicas(&pt, currents, None, 1e-6, DEFAULT_MAX_BIAS)
+                .unwrap()
+                .results[0]
+                .verdict
+        };
+        assert_eq!(measured(0.5, Some(1000)), Verdict::Certified);
+        assert_eq!(measured(0.502, Some(1000)), Verdict::Rejected);
+    }
+
+    #[test]
+    fn read_errors_name_the_line_of_the_file() {
+        // Line 1 is the header, so the second replica row is line 3.
+        let err = read_open_currents("exits,steps\n5,10\n6,x\n".as_bytes())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("line 3") && err.contains("\"x\""), "{err}");
+        let err = read_open_currents("current\n0.5\n0.25\ninf\n".as_bytes())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("line 4"), "{err}");
+        // Rows with the same T give T; rows with different T give none (no variance
+        // test), in either order.
+        let same = read_open_currents("exits,steps\n5,10\n6,10\n".as_bytes()).unwrap();
+        assert_eq!(same.steps, Some(10));
+        assert_eq!(same.currents, vec![0.5, 0.6]);
+        for text in [
+            "exits,steps\n5,10\n6,20\n",
+            "exits,steps\n5,10\n6,20\n7,10\n",
+        ] {
+            assert_eq!(
+                read_open_currents(text.as_bytes()).unwrap().steps,
+                None,
+                "{text}"
+            );
+        }
+        let err = read_open_profiles("replica,site,density\n0,1,0.5\n0,2,x\n".as_bytes(), 2, 1)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("line 3"), "{err}");
+    }
+
+    #[test]
+    fn profile_rows_must_name_a_replica_of_the_current_file_and_a_site_of_the_chain() {
+        // Replicas 0..replicas and sites 1..=L (read_open_profiles' doc): the first
+        // number beyond either end is refused naming it, not taken (or a panic).
+        let read = |text: &str| read_open_profiles(text.as_bytes(), 2, 2);
+        let ok = read("replica,site,density\n0,1,0.1\n0,2,0.2\n1,1,0.3\n1,2,0.4\n").unwrap();
+        assert_eq!(ok, vec![vec![0.1, 0.2], vec![0.3, 0.4]]);
+        for (text, needle) in [
+            ("replica,site,density\n2,1,0.5\n", "replica \"2\""),
+            ("replica,site,density\n0,3,0.5\n", "site \"3\""),
+            ("replica,site,density\n0,0,0.5\n", "site \"0\""),
+            ("replica,site,density\n0,1,0.5\n0,1,0.5\n", "given twice"),
+            (
+                "replica,site,density\n0,1,0.5\n0,2,0.5\n1,1,0.5\n",
+                "replica 1, site 2",
+            ),
+        ] {
+            let err = read(text).unwrap_err().to_string();
+            assert!(err.contains(needle), "{text}: {err}");
+        }
+    }
+
+    #[test]
+    fn each_site_is_tested_against_its_own_exact_variance() {
+        // certify_open_replicas with T known: the current row carries the exit count's
+        // variance test, site i's row the occupation count of site i (its source names
+        // the site). Measured values with some spread (not a real run: only the
+        // assignment of the references is checked here).
+        let pt = OpenPoint::new(OpenRule::Parallel, 3, rates((1, 3), (3, 5), (3, 4))).unwrap();
+        let t = 4001;
+        let currents = OpenCurrents {
+            currents: (0..12).map(|i| 0.2 + 0.001 * (i % 3) as f64).collect(),
+            steps: Some(t),
+        };
+        let profiles: Vec<Vec<f64>> = (0..12)
+            .map(|i| {
+                (1..=3)
+                    .map(|s| 0.1 * s as f64 + 0.001 * (i % 2) as f64)
+                    .collect()
+            })
+            .collect();
+        let cert =
+            certify_open_replicas(&pt, currents, Some(&profiles), 1e-6, DEFAULT_MAX_BIAS).unwrap();
+        assert_eq!(cert.results.len(), 4);
+        let source = |k: usize| {
+            cert.results[k]
+                .variance_test
+                .as_ref()
+                .unwrap_or_else(|| panic!("row {k}: no variance test"))
+                .source
+                .clone()
+        };
+        assert!(
+            source(0).contains(&format!("configurations), T = {t}")),
+            "{}",
+            source(0)
+        );
+        for k in 1..=3 {
+            assert!(
+                source(k).contains(&format!("occupation of site {k}, T = {t}")),
+                "{}",
+                source(k)
+            );
+        }
+    }
 }
