@@ -454,7 +454,7 @@ mod tests {
         // `None`, so `classify` and `limit` answer `None` rather than a phase), no
         // finite-L closed form, profile or enclosure ("the default `None` never decides
         // wrongly"), one kernel application per step and at most one exit per step.
-        assert!(!Bare::HAS_LIMIT);
+        const { assert!(!Bare::HAS_LIMIT) };
         assert_eq!(Bare::check_open(7), Ok(()));
         let p = 0.75f64;
         assert_eq!(Bare::critical_rate(&p), None);
