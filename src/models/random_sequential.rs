@@ -72,19 +72,26 @@ pub fn elementary_update<R: Rng + ?Sized>(ring: &mut Ring, coin: &Coin, rng: &mu
 
 /// Derrida-Evans-Mukamel's variance rate of the hop count per time step of
 /// random-sequential update (DESIGN.md 2.6): the continuous-time rate
-/// `p (2L / (L-1)) sum_{i>=1} i^2 C(L,N+i) C(L,N-i) / C(L,N)^2` minus `L J^2` (the
-/// discrete-time correction of `L` elementary updates per step; `J` the exact flow per
-/// cell). The binomial ratios are summed in `f64` from log-gammas (relative error about
-/// 1e-12 at L = 10^4); checked against the exact kernel for small L in the tests.
+/// `p (2L / (L-1)) sum_{i>=1} i^2 r_i` with `r_i = C(L,N+i) C(L,N-i) / C(L,N)^2`, minus
+/// `L J^2` (the discrete-time correction of `L` elementary updates per step; `J` the exact
+/// flow per cell), for `0 < N < L`.
+///
+/// The ratios follow from `r_0 = 1` by the exact recurrence
+/// `r_i = r_{i-1} (N-i+1) (L-N-i+1) / ((N+i) (L-N+i))`, in `f64`, until a term falls below
+/// `1e-18` of the sum. Each `r_i` carries at most `4i` roundings, so the relative error is
+/// below about `4 i_max 2^-53`, with `i_max` the last term summed (457 at
+/// `L = 2 10^4`, `N = L/2`: `2.0e-13`); measured against exact rationals in the tests: at
+/// most `9e-16`. (Log-gamma binomials, used before, lost `ln C(L,N) 2^-53` in each
+/// exponent: `3.5e-11` at `L = 10^4`, `N = 1`.) Checked against the exact kernel for small
+/// `L` in the certify tests.
 pub fn dem_variance_rate(l: u64, n: u64, p: f64, flow: f64) -> f64 {
-    use statrs::function::gamma::ln_gamma;
-    let lc = |a: u64, b: u64| {
-        ln_gamma(a as f64 + 1.0) - ln_gamma(b as f64 + 1.0) - ln_gamma((a - b) as f64 + 1.0)
-    };
-    let base = 2.0 * lc(l, n);
+    let (nf, hf) = (n as f64, (l - n) as f64);
+    let mut ratio = 1.0;
     let mut sum = 0.0;
     for i in 1..=n.min(l - n) {
-        let term = (i as f64).powi(2) * (lc(l, n + i) + lc(l, n - i) - base).exp();
+        let k = i as f64;
+        ratio *= (nf - k + 1.0) * (hf - k + 1.0) / ((nf + k) * (hf + k));
+        let term = k * k * ratio;
         sum += term;
         if term < 1e-18 * sum {
             break;
@@ -167,3 +174,37 @@ impl RingLaw for RandomSequential {
 
 /// Open chains (DESIGN.md 2.8).
 pub mod open;
+
+#[cfg(test)]
+mod tests {
+    use super::dem_variance_rate;
+
+    /// [`dem_variance_rate`]'s a-priori bound (its doc: `4 i_max 2^-53`, 2.0e-13 at
+    /// the largest row, L = 2 10^4, N = L/2; measured at most 9e-16).
+    const DEM_RELATIVE_ACCURACY: f64 = 3e-13;
+
+    #[test]
+    fn dem_variance_rate_is_its_formula_evaluated_exactly() {
+        // (L, N, p, J, rate): J = p N (L - N) / (L (L - 1)) and the rate
+        // p (2L / (L-1)) sum_{i>=1} i^2 C(L,N+i) C(L,N-i) / C(L,N)^2 - L J^2 (the doc's
+        // formula), both in exact rationals (Python's fractions.Fraction and math.comb)
+        // rounded to f64 at the end. N = 1 is the one-term sum; L = 10^4 the log-gamma
+        // regime. The certify tests check the formula itself against the exact kernel.
+        let rows: [(u64, u64, f64, f64, f64); 7] = [
+            (10, 5, 0.5, 0.1388888888888889, 1.9338239410990734),
+            (7, 2, 0.9, 0.21428571428571427, 1.5119047619047619),
+            (1000, 300, 0.5, 0.10510510510510511, 1340.091270672242),
+            (10000, 5000, 0.9, 0.22502250225022502, 99212.87407338718),
+            (10000, 1, 0.1, 1e-05, 0.099999),
+            (10000, 30, 0.5, 0.0014956495649564956, 72.77475137788649),
+            (20000, 10000, 0.5, 0.12500625031251564, 156366.4241204445),
+        ];
+        for (l, n, p, j, exact) in rows {
+            let rate = dem_variance_rate(l, n, p, j);
+            assert!(
+                (rate / exact - 1.0).abs() < DEM_RELATIVE_ACCURACY,
+                "L = {l}, N = {n}, p = {p}: {rate} against {exact}"
+            );
+        }
+    }
+}
