@@ -93,8 +93,9 @@ pub fn noncentral_t_power(nu: f64, delta: f64, c: f64) -> f64 {
 /// The noncentrality `delta >= 0` at which the two-sided t test with `nu` degrees of
 /// freedom and critical value `c` has power `power` ([`noncentral_t_power`] solved by
 /// a safeguarded secant iteration to a relative 1e-9, starting from the
-/// normal approximation `c + z_power`). The smallest detectable bias is then
-/// `delta sigma / sqrt(n)`.
+/// normal approximation `c + z_power`). For `nu > 1e6` it is that normal limit itself
+/// (relative error O(1/nu), about `c^2 / (4 nu)`: the estimated sd is almost exact). The
+/// smallest detectable bias is then `delta sigma / sqrt(n)`.
 pub fn noncentrality_for_power(nu: f64, c: f64, power: f64) -> f64 {
     use statrs::distribution::Normal;
     let z = Normal::new(0.0, 1.0)
@@ -140,8 +141,12 @@ pub fn noncentrality_for_power(nu: f64, c: f64, power: f64) -> f64 {
 /// The critical value `t_{nu, 1 - a/2}` of the two-sided t test at level `a`: statrs's
 /// inverse for `nu <= 1e4`; beyond, the Cornish-Fisher expansion
 /// `z + (z^3 + z) / (4 nu) + (5 z^5 + 16 z^3 + 3 z) / (96 nu^2)` (Abramowitz and Stegun
-/// 26.7.5; its next term is below 1e-11 relative there), since statrs's incomplete-beta
-/// inverse slows down without bound as `nu` grows.
+/// 26.7.5), since statrs's incomplete-beta inverse slows down without bound as `nu`
+/// grows. There `z = -Phi^-1(a / 2)`, from the lower tail (`Phi^-1(1 - a / 2)` would lose
+/// the digits of a small `a` in rounding `1 - a / 2`: 1e-9 at `a = 1e-8`). The
+/// expansion's error is about its next term `(3 z^7 + 19 z^5 + 17 z^3 - 15 z) / (384 nu^3)`:
+/// at `nu = 1e4`, 1.3e-12 relative for `a = 0.05`, 1.4e-10 for `a = 1e-6`, 3.3e-10 for
+/// `a = 1e-8` (mpmath, `docs/references/stats_references.py`).
 pub fn t_critical(nu: f64, a: f64) -> f64 {
     if nu <= 1e4 {
         return StudentsT::new(0.0, 1.0, nu)
@@ -149,9 +154,9 @@ pub fn t_critical(nu: f64, a: f64) -> f64 {
             .inverse_cdf(1.0 - a / 2.0);
     }
     use statrs::distribution::Normal;
-    let z = Normal::new(0.0, 1.0)
+    let z = -Normal::new(0.0, 1.0)
         .expect("standard normal")
-        .inverse_cdf(1.0 - a / 2.0);
+        .inverse_cdf(a / 2.0);
     let z3 = z * z * z;
     z + (z3 + z) / (4.0 * nu) + (5.0 * z3 * z * z + 16.0 * z3 + 3.0 * z) / (96.0 * nu * nu)
 }
@@ -802,5 +807,250 @@ mod tests {
             );
             assert!(cert.results[0].p_value > 0.5);
         }
+    }
+
+    #[test]
+    fn t_critical_is_accurate_beyond_the_switch_to_the_expansion() {
+        // User-visible: the critical value sets the confidence interval and the power
+        // gate of every checkpoint with more than 10001 replicas. References: t_{nu, 1-a/2}
+        // from mpmath (docs/references/stats_references.py, 40 digits). Each tolerance is
+        // the expansion's truncation error there (printed by that script: the next term
+        // of A&S 26.7.5, (3 z^7 + 19 z^5 + 17 z^3 - 15 z) / (384 nu^3)) with a margin of
+        // about 1.5 to 4, far above f64 rounding (1e-15).
+        for (nu, a, reference, tolerance) in [
+            (10_001.0, 0.05, 1.960_201_216_164_641_1, 1e-11), // truncation 2.6e-12
+            (10_001.0, 1e-6, 4.894_688_311_166_410_0, 1e-9),  // 6.7e-10
+            (20_000.0, 1e-6, 4.893_163_131_925_962_2, 1.5e-10), // 8.3e-11
+            (100_000.0, 1e-8, 5.731_213_741_203_782_0, 1e-11), // 1.9e-12
+        ] {
+            let got = t_critical(nu, a);
+            assert!(
+                (got - reference).abs() < tolerance,
+                "nu = {nu}, a = {a}: {got} against {reference}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_detectable_bias_is_the_noncentrality_of_the_power_in_units_of_the_mean() {
+        // User-visible: the power gate's figure. 10 replicas (nu = 9) at a = 1e-6: the
+        // noncentrality with power 0.9 is delta = 15.0825202146621988 (mpmath findroot
+        // of the power integral, docs/references/stats_references.py), so a bias of
+        // delta sd / sqrt(10) is detected with 90% power. 20 replicas at a = 1e-3:
+        // delta = 5.3476235438733008. The noncentrality is solved to a relative 1e-9 and
+        // the power integral is accurate to 1e-9 (slope d power / d delta about 0.2 to 0.3
+        // here), so 1e-8 relative covers both.
+        for (n, sd, a, delta) in [
+            (10u64, 2.0, 1e-6, 15.082_520_214_662_199),
+            (20, 0.25, 1e-3, 5.347_623_543_873_300_8),
+        ] {
+            let expected = delta * sd / (n as f64).sqrt();
+            let got = detectable_bias(n, sd, a);
+            assert!(
+                (got / expected - 1.0).abs() < 1e-8,
+                "n = {n}: {got} against {expected}"
+            );
+        }
+    }
+
+    #[test]
+    fn beyond_a_million_degrees_of_freedom_the_noncentrality_is_the_normal_limit() {
+        // The documented normal limit c + z_0.9 for nu > 1e6 (z_0.9 = 1.281551565544600467,
+        // mpmath sqrt(2) erfinv(0.8)), used by replicas_for_bias up to 1e9 replicas: it
+        // must join the noncentral-t iteration at nu = 1e6 to within its O(1/nu) (the
+        // first-order effect of the estimated sd, about c^2 / (4 nu) relative; bound here
+        // c^2 / nu, with the critical value of 1e6 + 2 replicas at a = 1e-6).
+        let z9 = 1.281_551_565_544_600_5;
+        let c = t_critical(1e6, 1e-6);
+        let limit = noncentrality_for_power(1e6 + 1.0, c, POWER);
+        assert!((limit - (c + z9)).abs() < 1e-12, "{limit}");
+        let iterated = noncentrality_for_power(1e6, c, POWER);
+        assert!(
+            (limit / iterated - 1.0).abs() < c * c / 1e6,
+            "{limit} against {iterated}"
+        );
+        // The iteration at nu = 1e6 is itself the noncentral-t root (power 0.9 within the
+        // integral's 1e-9), not the limit.
+        assert!((noncentral_t_power(1e6, iterated, c) - POWER).abs() < 1e-9);
+    }
+
+    #[test]
+    fn variance_test_matches_the_scaled_chi_square_on_both_sides() {
+        // References: docs/references/stats_references.py (mpmath, 40 digits: d from the
+        // formula, p = 2 min(P(chi2_d <= x), P(chi2_d >= x)) by the regularized incomplete
+        // gamma, the detectable ratios q_{a/2} / q_{0.9} and q_{1-a/2} / q_{0.1} by 300
+        // bisections). Too much spread (upper tail), too little with positive kurtosis
+        // (lower tail, non-integer d), and negative kurtosis (d above n - 1).
+        for (n, s2, kappa, a, d_ref, p_ref, lo_ref, hi_ref) in [
+            (
+                21,
+                2.0,
+                0.0,
+                1e-6,
+                20.0,
+                0.009_990_824_616_615_174,
+                0.083_140_678_210_442_62,
+                5.408_583_925_702_416,
+            ),
+            (
+                21,
+                0.5,
+                0.5,
+                1e-6,
+                16.153_846_153_846_153,
+                0.100_386_014_630_281_17,
+                0.057_145_630_085_241_79,
+                6.404_680_340_116_112,
+            ),
+            (
+                40,
+                1.3,
+                -0.4,
+                1e-3,
+                48.447_204_968_944_1,
+                0.156_612_017_329_056_29,
+                0.365_062_107_622_941_5,
+                2.407_803_820_741_507,
+            ),
+        ] {
+            let (d, p, (lo, hi)) = variance_test(n, s2, 1.0, kappa, a);
+            assert!((d / d_ref - 1.0).abs() < 1e-14, "n = {n}: d = {d}");
+            assert!((p - p_ref).abs() < 1e-12, "n = {n}: p = {p}");
+            assert!((lo / lo_ref - 1.0).abs() < 1e-9, "n = {n}: lo = {lo}");
+            assert!((hi / hi_ref - 1.0).abs() < 1e-9, "n = {n}: hi = {hi}");
+            // The statistic is d s^2 / sigma^2: the same ratio in other units (flows of
+            // order 1e-4, variances 1e-8) is the same test.
+            let (_, p_scaled, _) = variance_test(n, s2 * 1e-8, 1e-8, kappa, a);
+            assert!((p_scaled / p - 1.0).abs() < 1e-10, "n = {n}: {p_scaled}");
+        }
+    }
+
+    #[test]
+    fn brown_forsythe_matches_a_hand_computation() {
+        // References: docs/references/stats_references.py (mpmath, 40 digits, the test by
+        // hand: median, absolute deviations, pooled two-sample t with n_a + n_b - 2 df).
+        // a: 11 values (odd count, the median is the middle value), b: 14 and c: 12 (even
+        // counts, the mean of the two middle values); b spreads twice as wide as a.
+        let a: Vec<f64> = (0..11)
+            .map(|i| 0.5 + (((7 * i) % 11) as f64 - 5.0) / 128.0)
+            .collect();
+        let b: Vec<f64> = (0..14)
+            .map(|i| 0.5 + (((5 * i) % 14) as f64 - 6.5) / 64.0)
+            .collect();
+        let c: Vec<f64> = (0..12)
+            .map(|i| 0.5 + (((3 * i) % 12) as f64 - 5.5) / 100.0)
+            .collect();
+        for (x, y, reference) in [
+            (&a, &b, 0.003_954_041_186_735_668_8),
+            (&b, &a, 0.003_954_041_186_735_668_8),
+            (&a, &c, 0.165_879_428_162_475_65),
+        ] {
+            let p = brown_forsythe(x, y);
+            assert!(
+                (p / reference - 1.0).abs() < 1e-9,
+                "{p} against {reference}"
+            );
+        }
+        // Zero spread in both samples: nothing to tell apart (p = 1); constant deviations
+        // within each sample that differ between them: a certain difference (p = 0).
+        assert_eq!(brown_forsythe(&[0.3; 5], &[0.7; 6]), 1.0);
+        assert_eq!(brown_forsythe(&[0.25, 0.75], &[0.5; 3]), 0.0);
+    }
+
+    #[test]
+    fn the_interval_and_the_velocities_are_the_flows_in_every_unit() {
+        // 20 replicas 0.25 + 1e-3 (i mod 5 - 2) (by hand: mean 0.25, sum of squared
+        // deviations 40e-6, so SE = sqrt(40e-6 / 19 / 20)) against the exact 0.25, with
+        // L / N = 2 (cp's velocity scale) and a calibrated road: d' / c = 0.8, vehicles
+        // 7.5 m long, 1 s steps. One test in the family (no variance test), so the
+        // interval is mean -+ t_{19, 1 - 5e-7} SE, t = 7.0691181870588322231 (mpmath,
+        // findroot on the regularized incomplete beta: docs/references/stats_references.py's
+        // t_quantile). Velocity 0.25 * 2 = 0.5 hops per particle per step, 0.4 vehicle
+        // lengths per step, 3.6 * 0.4 * 7.5 = 10.8 km/h.
+        let reps: Vec<f64> = (0..20)
+            .map(|i| 0.25 + 1e-3 * ((i % 5) as f64 - 2.0))
+            .collect();
+        let mut c = cp("road", 0.25, reps);
+        let units = crate::units::RealWorldUnits::new(7.5, 1.0).unwrap();
+        c.real_world = Some((0.8, units));
+        let cert = certify_checkpoints(&[c], 1e-6).unwrap();
+        let r = &cert.results[0];
+        let se = (40e-6_f64 / 19.0 / 20.0).sqrt();
+        let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * y.abs();
+        assert!(close(r.estimate, 0.25) && close(r.std_error, se), "{r:?}");
+        let half = 7.069_118_187_058_832 * se;
+        assert!(
+            close(r.ci.0, 0.25 - half) && close(r.ci.1, 0.25 + half),
+            "{:?}",
+            r.ci
+        );
+        assert_eq!(r.velocity.exact, 0.5);
+        assert!(close(r.velocity.estimate, 0.5));
+        assert!(
+            close(r.velocity.ci.0, 0.5 - 2.0 * half) && close(r.velocity.ci.1, 0.5 + 2.0 * half)
+        );
+        let rw = r.velocity_real_world.expect("a calibrated road");
+        assert!(close(rw.exact_vehicle_lengths_per_step, 0.4));
+        assert!(close(rw.estimate_vehicle_lengths_per_step, 0.4));
+        assert!(
+            close(rw.exact_km_per_h, 10.8) && close(rw.estimate_km_per_h, 10.8),
+            "{rw:?}"
+        );
+    }
+
+    #[test]
+    fn the_variance_tests_report_the_ratio_and_degrees_of_freedom_they_tested() {
+        // Replicas 0.1 -+ 1e-3 alternating, 40 of them (by hand: mean 0.1, every squared
+        // deviation 1e-6, s^2 = 40e-6 / 39) against an exact variance 1e-6 with excess
+        // kurtosis 0: ratio 40 / 39, d = n - 1 = 39, the p-value of variance_test.
+        let reps: Vec<f64> = (0..40)
+            .map(|i| 0.1 + 1e-3 * ((i % 2) as f64 * 2.0 - 1.0))
+            .collect();
+        let mut c = cp("spread", 0.1, reps.clone());
+        c.variance = VarianceReference::Exact {
+            variance: 1e-6,
+            excess_kurtosis: 0.0,
+            source: "unit test".into(),
+        };
+        let cert = certify_checkpoints(&[c.clone()], 1e-6).unwrap();
+        let v = cert.results[0].variance_test.as_ref().expect("planned");
+        assert_eq!(v.method, VarianceMethod::ChiSquare);
+        assert!((v.ratio - 40.0 / 39.0).abs() < 1e-12, "{}", v.ratio);
+        assert_eq!(v.degrees_of_freedom, 39.0);
+        let (_, p, detect) = variance_test(40, 40e-6 / 39.0, 1e-6, 0.0, 1e-6 / 2.0);
+        assert!((v.p_value / p - 1.0).abs() < 1e-9 && v.detectable_ratio == detect);
+        // Against reference-lattice replicas (Brown-Forsythe): 24 replicas 0.1 -+ 2e-3
+        // (s_ref^2 = 96e-6 / 23 by hand): ratio (40 / 39) / (96 / 23), df 40 + 24 - 2.
+        let reference: Vec<f64> = (0..24)
+            .map(|i| 0.1 + 2e-3 * ((i % 2) as f64 * 2.0 - 1.0))
+            .collect();
+        c.variance = VarianceReference::ReferenceSample {
+            replicas: reference.clone(),
+            source: "unit test".into(),
+        };
+        let cert = certify_checkpoints(&[c.clone()], 1e-6).unwrap();
+        let v = cert.results[0].variance_test.as_ref().expect("planned");
+        assert_eq!(v.method, VarianceMethod::BrownForsythe);
+        assert!(
+            (v.ratio / ((40.0 / 39.0) / (96.0 / 23.0)) - 1.0).abs() < 1e-9,
+            "{}",
+            v.ratio
+        );
+        assert_eq!(v.degrees_of_freedom, 62.0);
+        assert_eq!(v.p_value, brown_forsythe(&reps, &reference));
+        // A constant reference (0.125, so that its mean and deviations are exact):
+        // infinitely more spread when the replicas vary, ratio 1 when they do not.
+        c.variance = VarianceReference::ReferenceSample {
+            replicas: vec![0.125; 24],
+            source: "unit test".into(),
+        };
+        let cert = certify_checkpoints(&[c.clone()], 1e-6).unwrap();
+        assert_eq!(
+            cert.results[0].variance_test.as_ref().unwrap().ratio,
+            f64::INFINITY
+        );
+        c.replicas = vec![0.125; 40];
+        let cert = certify_checkpoints(&[c], 1e-6).unwrap();
+        assert_eq!(cert.results[0].variance_test.as_ref().unwrap().ratio, 1.0);
     }
 }
