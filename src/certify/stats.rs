@@ -297,7 +297,15 @@ pub(super) fn planned_variance_test(c: &Checkpoint) -> Result<PlannedVariance<'_
 fn sample_variance(x: &[f64]) -> f64 {
     let n = x.len() as f64;
     let m = x.iter().sum::<f64>() / n;
-    x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (n - 1.0)
+    // `d * d` rather than `(v - m) * (v - m)`: replacing one factor by `v + m` gives
+    // sum(v^2 - m^2) = sum((v - m)^2) for the mean m, an equivalent mutant.
+    x.iter()
+        .map(|v| {
+            let d = v - m;
+            d * d
+        })
+        .sum::<f64>()
+        / (n - 1.0)
 }
 
 /// The Brown-Forsythe test's two-sided p-value for equal spreads of `a` and `b` (Brown
@@ -352,13 +360,7 @@ pub(super) fn evaluate(c: &Checkpoint, bonferroni: f64) -> CheckpointResult {
     match planned_variance_test(c) {
         Ok(PlannedVariance::Exact(sigma2, kappa, source)) => {
             let n = c.replicas.len();
-            let mean = r.estimate;
-            let s2 = c
-                .replicas
-                .iter()
-                .map(|v| (v - mean) * (v - mean))
-                .sum::<f64>()
-                / (n as f64 - 1.0);
+            let s2 = sample_variance(&c.replicas);
             let (d, p, detect) = variance_test(n, s2, sigma2, kappa, bonferroni);
             r.variance_test = Some(VarianceTest {
                 reference: sigma2,
@@ -1052,5 +1054,98 @@ mod tests {
         c.replicas = vec![0.125; 40];
         let cert = certify_checkpoints(&[c], 1e-6).unwrap();
         assert_eq!(cert.results[0].variance_test.as_ref().unwrap().ratio, 1.0);
+    }
+
+    #[test]
+    fn the_noncentrality_is_the_root_of_the_power_to_a_relative_1e_9() {
+        // The contract of noncentrality_for_power: the delta at which the power is POWER,
+        // to a relative 1e-9, from above (the iteration returns the upper end of its
+        // bracket): the power at delta is at least POWER, at delta (1 - 1e-9) below it.
+        // From the smallest runs, 2 and 3 replicas (nu = 1, 2: replicas_for_bias starts
+        // there, and the root lies far above the starting bracket [c, c + 2 z_0.9], about
+        // 1.6 c at nu = 1), to 1e5 + 1 replicas. The power integral itself is checked
+        // against mpmath at nu = 1 and 1e5 above.
+        for nu in [1.0, 2.0, 9.0, 99.0, 999.0, 1e5] {
+            for a in [1e-6, 1e-3] {
+                let c = t_critical(nu, a);
+                let delta = noncentrality_for_power(nu, c, POWER);
+                let (at, below) = (
+                    noncentral_t_power(nu, delta, c),
+                    noncentral_t_power(nu, delta * (1.0 - 1e-9), c),
+                );
+                assert!(
+                    at >= POWER && below < POWER,
+                    "nu = {nu}, a = {a}: delta = {delta}, power {at}, just below {below}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn the_mean_is_tested_against_the_nearest_point_of_the_proved_enclosure() {
+        // Checkpoint::target_bound (the pure-Rust path's enclosure of the exact flow):
+        // the exact flow is somewhere in [0.25 - 2e-4, 0.25 + 2e-4]; 20 replicas
+        // 0.2503 + 1e-3 (i mod 5 - 2) (SE = sqrt(40e-6 / 19 / 20) by hand) are tested
+        // against its nearest point 0.2502: t = 1e-4 / SE. A mean inside the interval
+        // (0.2501) is its own nearest point: t = 0, p = 1. The note states the interval
+        // and its relative half-width 2e-4 / 0.25 = 8e-4.
+        let se = (40e-6_f64 / 19.0 / 20.0).sqrt();
+        for (centre, t) in [(0.2503, 1e-4 / se), (0.2501, 0.0), (0.2497, -1e-4 / se)] {
+            let reps: Vec<f64> = (0..20)
+                .map(|i| centre + 1e-3 * ((i % 5) as f64 - 2.0))
+                .collect();
+            let mut c = cp("enclosure", 0.25, reps);
+            c.target_bound = 2e-4;
+            let cert = certify_checkpoints(&[c], 1e-6).unwrap();
+            let r = &cert.results[0];
+            assert!((r.t - t).abs() < 1e-9, "{centre}: t = {}", r.t);
+            if t == 0.0 {
+                assert_eq!(r.p_value, 1.0);
+            }
+            assert!(
+                r.notes.iter().any(|n| n.contains("within 2e-4 of 2.5e-1")
+                    && n.contains("relative half-width 8e-4")),
+                "{:?}",
+                r.notes
+            );
+            // The relative error is the estimate's, against the midpoint.
+            assert!((r.relative_error - (centre - 0.25) / 0.25).abs() < 1e-12);
+        }
+        // Exact equality allows the enclosure on top of its tolerance (1e-10 * 0.3 =
+        // 3e-11): with the exact flow within 1e-10 of 0.3, a replica 0.3 + 1.2e-10 is
+        // 2e-11 beyond the interval (certified), 0.3 + 1.5e-10 is 5e-11 beyond (rejected).
+        let mut c = cp("exact", 0.3, vec![0.3; 3]);
+        c.method = Method::ExactEquality;
+        c.target_bound = 1e-10;
+        c.replicas[1] = 0.3 + 1.2e-10;
+        assert!(certify_checkpoints(&[c.clone()], 1e-6).unwrap().certified());
+        c.replicas[1] = 0.3 + 1.5e-10;
+        assert!(!certify_checkpoints(&[c], 1e-6).unwrap().certified());
+    }
+
+    #[test]
+    fn a_zero_exact_flow_has_absolute_error_figures() {
+        // A jammed or empty ring has exact flow 0: the relative figures would divide by
+        // 0, so they are absolute there ("relative to the exact flow, absolute when the
+        // exact flow is 0", evaluate_flow).
+        // 12 replicas all 0 with a known one-hop resolution 1e-4: certified, the
+        // detectable bias is the one hop (1e-4, absolute), the relative error 0. With
+        // one replica one hop up (1e-4 / 12 mean, SE > 0) the relative error is the mean.
+        let mut c = cp("jammed", 0.0, vec![0.0; 12]);
+        c.resolution = Some(1e-4);
+        let cert = certify_checkpoints(&[c.clone()], 1e-6).unwrap();
+        let r = &cert.results[0];
+        assert_eq!(r.verdict, Verdict::Certified, "{}", cert.summary());
+        assert_eq!(r.detectable_relative_bias, 1e-4);
+        assert_eq!(r.relative_error, 0.0);
+        c.replicas[0] = 1e-4;
+        let cert = certify_checkpoints(&[c], 1e-6).unwrap();
+        let r = &cert.results[0];
+        assert!(
+            (r.relative_error - 1e-4 / 12.0).abs() < 1e-18,
+            "{}",
+            r.relative_error
+        );
+        assert!(r.detectable_relative_bias.is_finite() && r.detectable_relative_bias > 0.0);
     }
 }
