@@ -1148,4 +1148,145 @@ mod tests {
         );
         assert!(r.detectable_relative_bias.is_finite() && r.detectable_relative_bias > 0.0);
     }
+
+    #[test]
+    fn a_variance_reference_that_cannot_be_used_is_a_note_not_a_test() {
+        // planned_variance_test's contract: the spread is tested only against at least 2
+        // finite reference replicas, a positive finite exact variance, and an excess
+        // kurtosis within MAX_EXCESS_KURTOSIS; otherwise the certificate says why, runs
+        // no variance test, and the family has one test fewer.
+        let reps: Vec<f64> = (0..20)
+            .map(|i| 0.25 + 1e-3 * ((i % 5) as f64 - 2.0))
+            .collect();
+        let sample = |replicas: Vec<f64>| VarianceReference::ReferenceSample {
+            replicas,
+            source: "unit test".into(),
+        };
+        let exact = |variance: f64, excess_kurtosis: f64| VarianceReference::Exact {
+            variance,
+            excess_kurtosis,
+            source: "unit test".into(),
+        };
+        for (variance, why) in [
+            (sample(vec![0.25]), "fewer than 2 finite reference replicas"),
+            (
+                sample(vec![0.25, f64::NAN, 0.26]),
+                "fewer than 2 finite reference replicas",
+            ),
+            (
+                sample(vec![f64::INFINITY, 0.25]),
+                "fewer than 2 finite reference replicas",
+            ),
+            (exact(0.0, 0.0), "reference variance 0e0"),
+            (exact(-1e-6, 0.0), "reference variance -1e-6"),
+            (exact(f64::INFINITY, 0.0), "reference variance inf"),
+            (exact(f64::NAN, 0.0), "reference variance NaN"),
+            (exact(1e-6, 1.5), "excess kurtosis 1.500"),
+            (exact(1e-6, -1.5), "excess kurtosis -1.500"),
+            (exact(1e-6, f64::NAN), "excess kurtosis NaN"),
+        ] {
+            let mut c = cp("reference", 0.25, reps.clone());
+            c.variance = variance;
+            let cert = certify_checkpoints(&[c], 1e-6).unwrap();
+            let r = &cert.results[0];
+            assert!(r.variance_test.is_none(), "{why}");
+            assert!(
+                r.notes
+                    .iter()
+                    .any(|n| n.starts_with("no variance test") && n.contains(why)),
+                "{why}: {:?}",
+                r.notes
+            );
+            // One test in the family: the mean test's threshold is alpha itself.
+            assert_eq!(r.threshold, 1e-6, "{why}");
+        }
+        // The limits themselves are usable: 2 reference replicas, kurtosis exactly 1.
+        for variance in [
+            sample(vec![0.25, 0.26]),
+            exact(1e-6, 1.0),
+            exact(1e-6, -1.0),
+        ] {
+            let mut c = cp("reference", 0.25, reps.clone());
+            c.variance = variance;
+            let cert = certify_checkpoints(&[c], 1e-6).unwrap();
+            assert!(
+                cert.results[0].variance_test.is_some(),
+                "{:?}",
+                cert.results[0].notes
+            );
+        }
+    }
+
+    #[test]
+    fn replicas_for_bias_is_the_fewest_sufficient_count_over_its_whole_range() {
+        // The doc: the fewest replicas, at least `from` (and at least 2), whose mean
+        // detects `bias`; None beyond 1e9. The answer n is checked by its definition:
+        // detectable_bias(n) <= bias < detectable_bias(n - 1) (or n = max(from, 2)).
+        // From the smallest run (2 replicas) to near the limit (about 9e8 replicas,
+        // where the noncentrality is the normal limit), from below and at `from`.
+        for (from, sd, a, bias) in [
+            (0, 1.0, 1e-3, 5.0),     // 2 replicas suffice: n = 2, not 0 or 1
+            (10, 1.0, 1e-6, 0.5),    // about 170
+            (10, 3.0, 1e-6, 0.5),    // 9 times as many
+            (2, 1.0, 1e-3, 0.02),    // about 1e5, the search from the first guess
+            (50, 1.0, 1e-6, 2.1e-4), // about 9e8, the normal limit
+            (400, 1.0, 1e-6, 0.5),   // `from` already suffices
+        ] {
+            let n = replicas_for_bias(from, sd, a, bias).expect("below the limit");
+            assert!(n >= from.max(2), "{from}: {n}");
+            assert!(detectable_bias(n, sd, a) <= bias, "{from}, {bias}: {n}");
+            if n > from.max(2) {
+                assert!(
+                    detectable_bias(n - 1, sd, a) > bias,
+                    "{from}, {bias}: {n} is not the fewest"
+                );
+            }
+        }
+        // Beyond 1e9 replicas: None (about 4e11 needed here), also when the guess is
+        // already beyond it from the start.
+        assert_eq!(replicas_for_bias(10, 1.0, 1e-6, 1e-5), None);
+        assert_eq!(replicas_for_bias(10, 1.0, 1e-6, 1.9e-4), None);
+    }
+
+    #[test]
+    fn an_exact_target_has_no_enclosure_note() {
+        // target_bound 0 (an exact target, the default of Checkpoint::student_t): the
+        // certificate mentions no enclosure (the note is for the pure-Rust path's
+        // proved interval only).
+        let reps: Vec<f64> = (0..20)
+            .map(|i| 0.25 + 1e-3 * ((i % 5) as f64 - 2.0))
+            .collect();
+        let cert = certify_checkpoints(&[cp("exact", 0.25, reps)], 1e-6).unwrap();
+        let notes = &cert.results[0].notes;
+        assert!(notes.iter().all(|n| !n.starts_with("target:")), "{notes:?}");
+    }
+
+    #[test]
+    fn identical_replicas_one_hop_or_more_off_are_rejected_with_the_sign_of_the_error() {
+        // Checkpoint::resolution: identical replicas are certified within one hop of
+        // the exact flow and rejected a hop or more off ("off target by a hop or more:
+        // wrong"), with t infinite of the sign of estimate - target. One hop 2^-10 and
+        // flows 0.25 + k 2^-11, all exact in binary, so "one hop" is exactly one hop.
+        let hop = 2f64.powi(-10);
+        for (k, certified, t) in [
+            (1.0, true, 0.0),
+            (-1.0, true, 0.0),
+            (2.0, false, f64::INFINITY),
+            (-2.0, false, f64::NEG_INFINITY),
+            (-4.0, false, f64::NEG_INFINITY),
+        ] {
+            let mut c = cp("identical", 0.25, vec![0.25 + k * hop / 2.0; 12]);
+            c.resolution = Some(hop);
+            let cert = certify_checkpoints(&[c], 1e-6).unwrap();
+            let r = &cert.results[0];
+            assert_eq!(r.std_error, 0.0);
+            assert_eq!(
+                cert.certified(),
+                certified,
+                "{k} half hops: {}",
+                cert.summary()
+            );
+            assert_eq!(r.t, t, "{k} half hops");
+        }
+    }
 }
