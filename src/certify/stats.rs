@@ -178,16 +178,16 @@ pub fn replicas_for_bias(from: u64, sd: f64, a: f64, bias: f64) -> Option<u64> {
     if ok(from) {
         return Some(from);
     }
-    // The fixed point of n = (delta(n) sd / bias)^2 lands next to the answer.
+    // Fixed point of n = (delta(n) sd / bias)^2, capped at LIMIT (early steps overshoot).
     let mut guess = from;
     for _ in 0..4 {
         let nu = (guess - 1) as f64;
         let delta = noncentrality_for_power(nu, t_critical(nu, a), POWER);
         let next = ((delta * sd / bias).powi(2)).ceil();
-        if next.is_nan() || next >= LIMIT as f64 {
+        if next.is_nan() {
             return None;
         }
-        guess = (next as u64).max(from);
+        guess = (next.min(LIMIT as f64) as u64).max(from);
     }
     // Invariant: !ok(lo), ok(hi).
     let (mut lo, mut hi) = if ok(guess) {
@@ -1232,7 +1232,8 @@ mod tests {
             (50, 1.0, 1e-6, 2.1e-4), // about 9e8, the normal limit
             (400, 1.0, 1e-6, 0.5),   // `from` already suffices
         ] {
-            let n = replicas_for_bias(from, sd, a, bias).expect("below the limit");
+            let n = replicas_for_bias(from, sd, a, bias)
+                .unwrap_or_else(|| panic!("{from}, {sd}, {a}, {bias}: None below the limit"));
             assert!(n >= from.max(2), "{from}: {n}");
             assert!(detectable_bias(n, sd, a) <= bias, "{from}, {bias}: {n}");
             if n > from.max(2) {
