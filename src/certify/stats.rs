@@ -91,12 +91,30 @@ pub fn noncentral_t_power(nu: f64, delta: f64, c: f64) -> f64 {
 }
 
 /// The noncentrality `delta >= 0` at which the two-sided t test with `nu` degrees of
-/// freedom and critical value `c` has power `power` ([`noncentral_t_power`] solved by
-/// a safeguarded secant iteration to a relative 1e-9, starting from the
-/// normal approximation `c + z_power`). For `nu > 1e6` it is that normal limit itself
-/// (relative error O(1/nu), about `c^2 / (4 nu)`: the estimated sd is almost exact). The
-/// smallest detectable bias is then `delta sigma / sqrt(n)`.
+/// freedom and critical value `c` has power `power` ([`noncentral_t_power`], increasing
+/// in `delta`, solved to a relative 1e-9). For `nu > 1e6` it is the normal limit
+/// `c + z_power` (relative error O(1/nu), about `c^2 / (4 nu)`: the estimated sd is
+/// almost exact). The smallest detectable bias is then `delta sigma / sqrt(n)`.
+///
+/// The root is bracketed from `[c, c + 2 max(z_power, 1)]` (the power at `delta = c` is
+/// about 1/2), doubling the upper end until the power reaches `power`, and then found by
+/// the Illinois variant of regula falsi (Dowell and Jarratt, BIT 11 (1971) 168): a
+/// regula-falsi step, and when the same end of the bracket is kept twice in a row its
+/// function value is halved, which makes both ends converge (superlinearly, order 1.44)
+/// instead of one end staying put. It returns the upper end `b` once
+/// `b - a <= 1e-9 b`: the power at the result is at least `power`, and below it at
+/// `delta (1 - 1e-9)`. Cost, measured in the tests at levels `a` of 1e-12 to 0.5
+/// (`c = t_{nu, 1 - a/2}`): 11 or 12 power integrals from 100 replicas up
+/// (`99 <= nu <= 1e6`), 8 to 33 below (the most at 2 replicas and level 1e-12, where the
+/// integral's own 1e-9 accuracy is at the scale of the tolerance); plain regula falsi,
+/// used before, took 28 to 47 on the same grid (median 45), a bisection of the bracket
+/// about 34.
 pub fn noncentrality_for_power(nu: f64, c: f64, power: f64) -> f64 {
+    noncentrality_and_evaluations(nu, c, power).0
+}
+
+/// [`noncentrality_for_power`] and the number of power integrals it evaluated.
+fn noncentrality_and_evaluations(nu: f64, c: f64, power: f64) -> (f64, u32) {
     use statrs::distribution::Normal;
     let z = Normal::new(0.0, 1.0)
         .expect("standard normal")
@@ -104,38 +122,50 @@ pub fn noncentrality_for_power(nu: f64, c: f64, power: f64) -> f64 {
     if nu > 1e6 {
         // The normal limit (the estimated sd is then exact to O(1/nu)); the far tail
         // Phi(-c - delta) is below 1e-9 for the levels used here.
-        return c + z;
+        return (c + z, 0);
     }
-    let g = |d: f64| noncentral_t_power(nu, d, c) - power;
+    let mut evaluations = 0;
+    let mut g = |d: f64| {
+        evaluations += 1;
+        noncentral_t_power(nu, d, c) - power
+    };
     // Bracket [a, b] with g(a) < 0 <= g(b).
     let (mut a, mut b) = (c, c + z.max(1.0) * 2.0);
+    let (mut ga, mut gb) = (g(a), g(b));
     for _ in 0..60 {
-        if g(b) >= 0.0 {
+        if gb >= 0.0 {
             break;
         }
-        a = b;
+        (a, ga) = (b, gb);
         b *= 2.0;
+        gb = g(b);
     }
-    let (mut ga, mut gb) = (g(a), g(b));
+    // Illinois: `kept` is the end the last step kept (-1 the lower, 1 the upper).
+    let mut kept = 0;
     for _ in 0..100 {
         if b - a <= 1e-9 * b {
             break;
         }
-        // Secant step inside the bracket, falling back to bisection.
-        let mut x = b - gb * (b - a) / (gb - ga);
-        if !(x > a && x < b) || (x - a).min(b - x) < 1e-3 * (b - a) {
+        let mut x = (a * gb - b * ga) / (gb - ga);
+        if !(x > a && x < b) {
             x = 0.5 * (a + b);
         }
         let gx = g(x);
         if gx < 0.0 {
-            a = x;
-            ga = gx;
+            (a, ga) = (x, gx);
+            if kept == 1 {
+                gb *= 0.5;
+            }
+            kept = 1;
         } else {
-            b = x;
-            gb = gx;
+            (b, gb) = (x, gx);
+            if kept == -1 {
+                ga *= 0.5;
+            }
+            kept = -1;
         }
     }
-    b
+    (b, evaluations)
 }
 
 /// The critical value `t_{nu, 1 - a/2}` of the two-sided t test at level `a`: statrs's
@@ -1054,6 +1084,40 @@ mod tests {
         c.replicas = vec![0.125; 40];
         let cert = certify_checkpoints(&[c], 1e-6).unwrap();
         assert_eq!(cert.results[0].variance_test.as_ref().unwrap().ratio, 1.0);
+    }
+
+    #[test]
+    fn the_noncentrality_takes_at_most_its_documented_number_of_power_integrals() {
+        // Each evaluation is a 600-panel Simpson integral: the cost of the power gate and
+        // of the "replicas needed" advice. The doc's measured counts (11 or 12 from 100
+        // replicas up, at most 33 below), with a margin of 2 and 7 for another platform's
+        // libm: a bisection of the same bracket to 1e-9 takes about 34, the former plain
+        // regula falsi 28 to 47 on this grid. The root meets the contract of the test
+        // below at each point.
+        const MOST_FROM_100_REPLICAS: u32 = 14;
+        const MOST_BELOW: u32 = 40;
+        for nu in [1.0, 2.0, 3.0, 9.0, 99.0, 999.0, 1e4, 1e5, 1e6] {
+            for a in [1e-12, 1e-6, 1e-3, 0.05, 0.5] {
+                let c = t_critical(nu, a);
+                let (delta, evaluations) = noncentrality_and_evaluations(nu, c, POWER);
+                let most = if nu >= 99.0 {
+                    MOST_FROM_100_REPLICAS
+                } else {
+                    MOST_BELOW
+                };
+                assert!(
+                    evaluations <= most,
+                    "nu = {nu}, a = {a}: {evaluations} power integrals"
+                );
+                assert!(
+                    noncentral_t_power(nu, delta, c) >= POWER
+                        && noncentral_t_power(nu, delta * (1.0 - 1e-9), c) < POWER,
+                    "nu = {nu}, a = {a}: {delta}"
+                );
+            }
+        }
+        // Beyond 10^6 the normal limit, without an integral.
+        assert_eq!(noncentrality_and_evaluations(1e6 + 1.0, 3.0, POWER).1, 0);
     }
 
     #[test]
