@@ -1105,8 +1105,10 @@ mod tests {
                 } else {
                     MOST_BELOW
                 };
+                // At least the bracket's two ends and one step (the first bracket is
+                // wider than 1e-9 of its end).
                 assert!(
-                    evaluations <= most,
+                    (3..=most).contains(&evaluations),
                     "nu = {nu}, a = {a}: {evaluations} power integrals"
                 );
                 assert!(
