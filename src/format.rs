@@ -161,10 +161,11 @@ pub fn decimal_from_digits(negative: bool, digits: &str, exp: i64) -> String {
     out
 }
 
-/// `(-1)^negative n / d` as an exact decimal `0.DIGITS x 10^exp` (trailing zeros
-/// removed, `(false, "0", 1)` for zero), when `n / d` in lowest terms terminates (`d =
-/// 2^a 5^b`) and both `10^k`, `k = max(a, b)`, and its digits `n 10^k / d` fit in 128
-/// bits; `None` otherwise, and for `d = 0`.
+/// `(-1)^negative n / d`, with `n / d` given in lowest terms, as an exact decimal
+/// `0.DIGITS x 10^exp` (trailing zeros removed, `(false, "0", 1)` for zero), when it
+/// terminates (`d = 2^a 5^b`) and both `10^k`, `k = max(a, b)`, and its digits
+/// `n 10^k / d` fit in 128 bits; `None` otherwise (also for a fraction not in lowest
+/// terms whose common factor is not a power of 2 or 5, such as 3/6), and for `d = 0`.
 pub fn terminating_digits_u128(negative: bool, n: u128, d: u128) -> Option<(bool, String, i64)> {
     if d == 0 {
         return None;

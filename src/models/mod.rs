@@ -437,11 +437,9 @@ impl Model {
     /// `(self.flow(d, p), self.velocity(d, p))`, the same values bit for bit, with a
     /// denominator the two share formed once ([`LimitLaw::flow_and_velocity`]).
     pub fn flow_and_velocity<T: Real>(self, d: &Density<T>, p: &T) -> (T, T) {
-        if d.h.is_exact_zero() {
-            return (d.r.zero_like(), d.r.zero_like());
-        }
-        if d.r.is_exact_zero() {
-            return (d.r.zero_like(), self.dispatch_velocity(d, p));
+        // At an end, the guards of `flow` and `velocity` decide (written once, there).
+        if d.r.is_exact_zero() || d.h.is_exact_zero() {
+            return (self.flow(d, p), self.velocity(d, p));
         }
         self.dispatch_flow_and_velocity(d, p)
     }
