@@ -201,14 +201,30 @@ pub fn detectable_bias(n: u64, sd: f64, a: f64) -> f64 {
 /// The fewest replicas (at least `from`) whose mean detects an absolute bias `bias` at
 /// level `a` with power [`POWER`], for replicas of standard deviation `sd`; `None` beyond
 /// `1e9`.
+///
+/// # Method
+/// The count `n` suffices when `detectable_bias(n) <= bias`, i.e. `n >= (delta(n) sd /
+/// bias)^2` with `delta` the noncentrality of [`noncentrality_for_power`] at `nu = n - 1`.
+/// Four steps of that fixed point give a guess (capped at `1e9`, since the first steps from a
+/// small `from` overshoot), and [`least_from_guess`] finds the fewest count from it. From 100
+/// replicas up the guess is within one of the answer and the whole search evaluates
+/// `detectable_bias` 3 times (measured on a grid of 576 requests: `from` 2 to 1000, `sd`
+/// 0.3 to 3, `a` 1e-12 to 0.05, `bias` 2e-6 to 2; below 100 replicas 3 to 11 times).
 pub fn replicas_for_bias(from: u64, sd: f64, a: f64, bias: f64) -> Option<u64> {
-    const LIMIT: u64 = 1_000_000_000;
-    let ok = |n: u64| detectable_bias(n, sd, a) <= bias;
     let from = from.max(2);
+    let ok = |n: u64| detectable_bias(n, sd, a) <= bias;
     if ok(from) {
         return Some(from);
     }
-    // Fixed point of n = (delta(n) sd / bias)^2, capped at LIMIT (early steps overshoot).
+    least_from_guess(from, replicas_guess(from, sd, a, bias)?, REPLICAS_LIMIT, ok)
+}
+
+/// The largest replica count [`replicas_for_bias`] advises.
+const REPLICAS_LIMIT: u64 = 1_000_000_000;
+
+/// The guess of [`replicas_for_bias`]: four steps of `n = ceil((delta(n) sd / bias)^2)` from
+/// `from`, each kept in `[from, 1e9]`; `None` if a step is NaN.
+fn replicas_guess(from: u64, sd: f64, a: f64, bias: f64) -> Option<u64> {
     let mut guess = from;
     for _ in 0..4 {
         let nu = (guess - 1) as f64;
@@ -217,30 +233,55 @@ pub fn replicas_for_bias(from: u64, sd: f64, a: f64, bias: f64) -> Option<u64> {
         if next.is_nan() {
             return None;
         }
-        guess = (next.min(LIMIT as f64) as u64).max(from);
+        guess = (next.min(REPLICAS_LIMIT as f64) as u64).max(from);
     }
-    // Invariant: !ok(lo), ok(hi).
-    let (mut lo, mut hi) = if ok(guess) {
-        (from, guess)
-    } else {
-        (guess, guess)
-    };
-    while !ok(hi) {
-        lo = hi;
-        hi = hi + hi / 16 + 1;
-        if hi > LIMIT {
-            return None;
-        }
+    Some(guess)
+}
+
+/// The least `n` in `(lo, limit]` with `ok(n)`, for `ok` false up to some count and true
+/// from it on, given that `ok(lo)` is false; `None` when `ok(limit)` is false too.
+///
+/// # Method
+/// Galloping from `guess` (clamped into `(lo, limit]`) with steps 1, 2, 4, ...: down while
+/// `ok` holds, up while it does not, then bisecting the last step. For an answer `d` away
+/// from the guess it evaluates `ok` at most `2 (floor(log2(d + 1)) + 1)` times, and no count
+/// twice (up: `2 ceil(log2(d + 1))`, the gallop's `ceil(log2(d + 1))` probes and the
+/// bisection's one fewer; down: `2 (floor(log2(d + 1)) + 1)`, the guess, the probes up to the
+/// first failing one, and the bisection).
+fn least_from_guess(
+    lo: u64,
+    guess: u64,
+    limit: u64,
+    mut ok: impl FnMut(u64) -> bool,
+) -> Option<u64> {
+    if lo >= limit {
+        return None;
     }
-    // Close in on the guess from below before bisecting.
+    let guess = guess.clamp(lo + 1, limit);
+    let (mut lo, mut hi) = (lo, guess);
     let mut step = 1u64;
-    while hi - lo > 1 && hi - step > lo {
-        if ok(hi - step) {
+    if ok(guess) {
+        while hi - lo > step {
+            if !ok(hi - step) {
+                lo = hi - step;
+                break;
+            }
             hi -= step;
             step *= 2;
-        } else {
-            lo = hi - step;
-            break;
+        }
+    } else {
+        lo = guess;
+        loop {
+            if lo == limit {
+                return None;
+            }
+            let probe = lo.saturating_add(step).min(limit);
+            if ok(probe) {
+                hi = probe;
+                break;
+            }
+            lo = probe;
+            step *= 2;
         }
     }
     while hi - lo > 1 {
@@ -1284,6 +1325,80 @@ mod tests {
     }
 
     #[test]
+    fn least_from_guess_finds_the_least_count_from_any_guess_at_its_documented_cost() {
+        // The contract of least_from_guess for a threshold predicate ok(n) = n >= t: the
+        // answer t (None beyond the limit), at most 2 (floor(log2(d + 1)) + 1) evaluations
+        // for an answer d from the (clamped) guess, no count evaluated twice and none
+        // outside (lo, limit]. Every threshold and guess around a small range, then answers
+        // up to 1e9 away (where a gallop without doubling steps would take 1e5 and more).
+        fn check(lo: u64, limit: u64, t: u64, guess: u64) {
+            let mut seen = Vec::new();
+            let found = least_from_guess(lo, guess, limit, |n| {
+                seen.push(n);
+                n >= t
+            });
+            let at = format!("lo {lo}, limit {limit}, t {t}, guess {guess}: {seen:?}");
+            assert_eq!(found, (t <= limit).then_some(t), "{at}");
+            let start = guess.clamp(lo + 1, limit);
+            let d = t.min(limit).abs_diff(start);
+            let most = 2 * ((d + 1).ilog2() + 1);
+            assert!(seen.len() as u32 <= most, "{} > {most}; {at}", seen.len());
+            assert!(seen.iter().all(|&n| lo < n && n <= limit), "{at}");
+            let mut distinct = seen.clone();
+            distinct.sort_unstable();
+            distinct.dedup();
+            assert_eq!(distinct.len(), seen.len(), "a count evaluated twice; {at}");
+        }
+        for t in 3..=70 {
+            for guess in 0..=70 {
+                check(2, 64, t, guess);
+            }
+        }
+        let far = [
+            3,
+            4,
+            1000,
+            123_457,
+            5e8 as u64,
+            1e9 as u64 - 1,
+            1e9 as u64,
+            1e9 as u64 + 1,
+        ];
+        for t in far {
+            for guess in far {
+                check(2, 1e9 as u64, t, guess);
+            }
+        }
+        // An empty range: nothing is evaluated.
+        assert_eq!(least_from_guess(5, 5, 5, |_| panic!("evaluated")), None);
+    }
+
+    #[test]
+    fn the_replicas_guess_is_within_one_of_the_answer_from_100_replicas_up() {
+        // The doc of replicas_for_bias: from 100 replicas up its fixed point lands within
+        // one of the fewest sufficient count, so the search costs 3 evaluations of
+        // detectable_bias (least_from_guess's bound for d <= 1 with the check of `from`:
+        // at most 5). Requests from the doc's grid, answers 118 to 3.7e8 (the answers as
+        // the search found them on that grid; each is checked here by its definition).
+        for (sd, a, bias) in [
+            (0.3, 1e-6, 0.18),
+            (3.0, 1e-6, 0.6),
+            (1.0, 1e-3, 0.02),
+            (0.3, 1e-12, 0.0162),
+            (0.3, 1e-12, 1.312e-4),
+        ] {
+            let n = replicas_for_bias(2, sd, a, bias).unwrap();
+            assert!(n >= 100, "{sd}, {a}, {bias}: {n}");
+            assert!(detectable_bias(n, sd, a) <= bias && detectable_bias(n - 1, sd, a) > bias);
+            let guess = replicas_guess(2, sd, a, bias).unwrap();
+            assert!(
+                guess.abs_diff(n) <= 1,
+                "{sd}, {a}, {bias}: guess {guess}, answer {n}"
+            );
+        }
+    }
+
+    #[test]
     fn replicas_for_bias_is_the_fewest_sufficient_count_over_its_whole_range() {
         // The doc: the fewest replicas, at least `from` (and at least 2), whose mean
         // detects `bias`; None beyond 1e9. The answer n is checked by its definition:
@@ -1297,6 +1412,8 @@ mod tests {
             (2, 1.0, 1e-3, 0.02),    // about 1e5, the search from the first guess
             (50, 1.0, 1e-6, 2.1e-4), // about 9e8, the normal limit
             (400, 1.0, 1e-6, 0.5),   // `from` already suffices
+            (2, 0.3, 1e-12, 0.6),    // 39: the guess 22 short, a gallop up and bisection
+            (10, 1.0, 1e-6, 2.0),    // 20: the guess 14, the same
         ] {
             let n = replicas_for_bias(from, sd, a, bias)
                 .unwrap_or_else(|| panic!("{from}, {sd}, {a}, {bias}: None below the limit"));
