@@ -1329,8 +1329,9 @@ mod tests {
         // The contract of least_from_guess for a threshold predicate ok(n) = n >= t: the
         // answer t (None beyond the limit), at most 2 (floor(log2(d + 1)) + 1) evaluations
         // for an answer d from the (clamped) guess, no count evaluated twice and none
-        // outside (lo, limit]. Every threshold and guess around a small range, then answers
-        // up to 1e9 away (where a gallop without doubling steps would take 1e5 and more).
+        // outside (lo, limit]. Every threshold and guess around a small range (above lower
+        // ends 0, 2 and 30), then answers up to 1e9 away (where a gallop without doubling
+        // steps would take 1e5 evaluations and more).
         fn check(lo: u64, limit: u64, t: u64, guess: u64) {
             let mut seen = Vec::new();
             let found = least_from_guess(lo, guess, limit, |n| {
@@ -1349,9 +1350,11 @@ mod tests {
             distinct.dedup();
             assert_eq!(distinct.len(), seen.len(), "a count evaluated twice; {at}");
         }
-        for t in 3..=70 {
-            for guess in 0..=70 {
-                check(2, 64, t, guess);
+        for lo in [0, 2, 30] {
+            for t in lo + 1..=70 {
+                for guess in 0..=70 {
+                    check(lo, 64, t, guess);
+                }
             }
         }
         let far = [
