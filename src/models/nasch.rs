@@ -439,4 +439,85 @@ mod tests {
         let hops: Vec<u64> = (0..5).map(|_| ring.step(&rule, &mut rng)).collect();
         assert_eq!(hops, vec![1, 2, 3, 3, 3]);
     }
+
+    #[test]
+    fn a_refused_parameter_is_named_with_its_reason_and_the_limits_are_accepted() {
+        // The docs of check_vmax and Nasch::new: vmax in 1..=MAX_VMAX; p_brake and p0 in
+        // [0, 1), refused at 1 because a stopped car would never restart (the message
+        // says so: the chain is reducible).
+        assert_eq!(check_vmax(1).unwrap(), 1);
+        assert_eq!(check_vmax(u64::from(MAX_VMAX)).unwrap(), MAX_VMAX);
+        for bad in [0, u64::from(MAX_VMAX) + 1, u64::MAX] {
+            let e = check_vmax(bad).unwrap_err().to_string();
+            assert!(e.contains(&format!("vmax = {bad}")), "{e}");
+        }
+        let e = Nasch::new(2, 1.0, None).unwrap_err().to_string();
+        assert!(e.contains("p_brake = 1") && e.contains("reducible"), "{e}");
+        let e = Nasch::new(2, 0.5, Some(1.0)).unwrap_err().to_string();
+        assert!(e.contains("p0 = 1") && e.contains("reducible"), "{e}");
+    }
+
+    #[test]
+    fn the_rule_reports_its_parameters_and_the_brake_probability_of_each_car() {
+        // Nasch's accessors return the values given; brake_probability is p0 for a car
+        // at rest at the start of the step when slow-to-start is on, p_brake otherwise.
+        let s2s = Nasch::new(3, 0.25, Some(0.5)).unwrap();
+        assert_eq!((s2s.vmax(), s2s.p_brake(), s2s.p0()), (3, 0.25, Some(0.5)));
+        assert_eq!(s2s.brake_probability(0), 0.5);
+        assert_eq!(s2s.brake_probability(1), 0.25);
+        assert_eq!(s2s.brake_probability(3), 0.25);
+        let plain = Nasch::new(7, 0.125, None).unwrap();
+        assert_eq!(
+            (plain.vmax(), plain.p_brake(), plain.p0()),
+            (7, 0.125, None)
+        );
+        assert_eq!(plain.brake_probability(0), 0.125);
+        // Deterministic exactly when no coin can come up heads.
+        for (p_brake, p0, deterministic) in [
+            (0.0, None, true),
+            (0.0, Some(0.0), true),
+            (0.0, Some(0.5), false),
+            (0.25, None, false),
+            (0.25, Some(0.0), false),
+        ] {
+            let rule = Nasch::new(2, p_brake, p0).unwrap();
+            assert_eq!(rule.is_deterministic(), deterministic, "{p_brake}, {p0:?}");
+        }
+    }
+
+    #[test]
+    fn a_brake_coin_of_probability_zero_draws_nothing_and_others_come_up_at_their_rate() {
+        // BrakeCoin's doc: toss is next_u64() < q 2^64 and draws nothing at q = 0.
+        let dead = BrakeCoin::new(0.0);
+        assert!(!dead.is_live());
+        let (mut a, mut b) = (replica_rng(7), replica_rng(7));
+        assert!((0..100).all(|_| !dead.toss(&mut a)));
+        assert_eq!(a.next_u64(), b.next_u64(), "a toss at q = 0 drew a number");
+        // q = 1/4: heads exactly when the draw is below 2^62, i.e. its top two bits are 0.
+        let quarter = BrakeCoin::new(0.25);
+        assert!(quarter.is_live());
+        let (mut a, mut b) = (replica_rng(9), replica_rng(9));
+        for _ in 0..1000 {
+            assert_eq!(quarter.toss(&mut a), b.next_u64() >> 62 == 0);
+        }
+    }
+
+    #[test]
+    fn a_ring_reports_its_size_its_cars_and_its_cells() {
+        // NaschRing's accessors: L, N, never empty (the constructors refuse L = 0), and
+        // the cells, 0 for an empty cell and v + 1 for a car of velocity v (by hand).
+        let ring = NaschRing::new(7, vec![1, 4, 5], vec![2, 0, 1], 2).unwrap();
+        assert_eq!((ring.len(), ring.cars(), ring.is_empty()), (7, 3, false));
+        assert_eq!(ring.cells(), vec![0, 3, 0, 0, 1, 2, 0]);
+        let lone = NaschRing::megajam(1, 1).unwrap();
+        assert_eq!((lone.len(), lone.cars(), lone.is_empty()), (1, 1, false));
+    }
+
+    #[test]
+    fn the_default_burn_in_is_its_formula() {
+        // ceil(L^1.5) + 10 L, by hand: L = 100: 1000 + 1000; L = 7: ceil(18.52) + 70.
+        assert_eq!(default_burn_in(100), 2000);
+        assert_eq!(default_burn_in(7), 89);
+        assert_eq!(default_burn_in(1), 11);
+    }
 }
