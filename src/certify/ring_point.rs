@@ -268,7 +268,7 @@ impl RingPoint {
     /// [`certify`] compares the spread with reference-lattice replicas instead.
     pub fn exact_variance_known(&self, steps: u64) -> bool {
         let (l, n) = (self.l, self.n);
-        let kernel = l <= u64::from(crate::ring::pure::MAX_L) && binomial_f64(l, n) <= 924.0;
+        let kernel = exact_kernel_size(l);
         let rate = self
             .rule
             .hop_variance_rate(l, n, self.p_f64(), 0.5)
@@ -312,7 +312,8 @@ impl RingPoint {
 
     /// The reference variance of one replica flow `J_r = S_T / (L T)` over `steps`
     /// counted steps from the stationary state, for the variance test:
-    /// - rings with `C(L, N) <= 924` (the exact solver's size): exact, from the rule's
+    /// - rings of `L <= 12` cells ([`crate::ring::pure::MAX_L`], the exact solver's size:
+    ///   at most `C(12, 6) = 924` configurations): exact, from the rule's
     ///   kernel by [`crate::markov::additive_functional`] (finite `T`; random-sequential
     ///   as `L T` elementary updates), with the excess kurtosis `T c_4 / Var(S_T)^2` from
     ///   the exact fourth-cumulant rate `c_4`;
@@ -329,10 +330,8 @@ impl RingPoint {
     pub fn hop_variance(&self, steps: u64, exact_flow: f64) -> Result<VarianceReference, Error> {
         let (l, n) = (self.l, self.n);
         let per_step = self.rule.kernel_per_step(l.min(30) as u32) as u64;
-        let states = binomial_f64(l, n);
         let cells_steps = l as f64 * steps as f64;
-        let (hop_var, kurt, source) = if l <= u64::from(crate::ring::pure::MAX_L) && states <= 924.0
-        {
+        let (hop_var, kurt, source) = if exact_kernel_size(l) {
             match exact_hop_cumulants(self.rule, l as u32, n as u32, &self.p, steps * per_step)? {
                 Some((var, c4)) => (
                     var,
@@ -360,7 +359,7 @@ impl RingPoint {
             )
         } else {
             return Ok(VarianceReference::Skipped(format!(
-                "no exact variance for {} at L = {l} (the exact kernel takes C(L, N) <= 924 states; a closed form exists for random-sequential only)",
+                "no exact variance for {} at L = {l} (the exact kernel takes L <= 12 cells, at most C(12, 6) = 924 states; a closed form exists for random-sequential only)",
                 self.rule
             )));
         };
@@ -396,9 +395,17 @@ pub(crate) fn hop_variance_reference(
     }
 }
 
-fn binomial_f64(l: u64, n: u64) -> f64 {
-    (0..n).fold(1.0, |acc, i| acc * (l - i) as f64 / (i + 1) as f64)
+/// Whether the exact kernel's variance is computed for a ring of `l` cells: `L <= 12`
+/// ([`crate::ring::pure::MAX_L`], the exact solver's limit). Every ring of that size has at
+/// most `C(12, 6) = 924` configurations, so no separate count of the states is needed (a
+/// former `C(L, N) <= 924` test beside it could never fail: docs/mutants.md).
+fn exact_kernel_size(l: u64) -> bool {
+    l <= u64::from(crate::ring::pure::MAX_L)
 }
+
+// The state bound of `exact_kernel_size` holds only up to L = 12 (C(14, 7) = 3432): a
+// larger `MAX_L` needs the count of the states back.
+const _: () = assert!(crate::ring::pure::MAX_L <= 12);
 
 /// `Var(S_T)` and the fourth-cumulant rate of the hop count over `kernel_steps`
 /// applications of the rule's kernel from stationarity, or `None` for a chain with
@@ -880,4 +887,658 @@ pub fn certify<S: Simulator>(
         c.replicas = replica_flows(simulator, point, budget, master_seed)?;
     }
     certify_checkpoints(&checkpoints, alpha)
+}
+
+#[cfg(test)]
+mod tests {
+    //! Unit tests of the ring certification's plumbing against references written by
+    //! hand (DESIGN.md section 4): the points refused, the checkpoint's range,
+    //! resolution and burn-in advice, the exact variance of two-state chains by hand and by
+    //! dynamic programming (independent of `markov::additive_functional`), where a variance
+    //! test is known, and the seeds and order of the replicas.
+    use super::*;
+
+    /// The certification's family-wise level (DESIGN.md 4).
+    const ALPHA: f64 = 1e-6;
+
+    fn pt(rule: RingRule, l: u64, n: u64, p: (u64, u64)) -> RingPoint {
+        RingPoint::new(rule, l, n, p).unwrap()
+    }
+
+    /// `(variance of J_r, excess kurtosis, source)` of an exact reference, or a panic.
+    fn exact(v: VarianceReference) -> (f64, f64, String) {
+        match v {
+            VarianceReference::Exact {
+                variance,
+                excess_kurtosis,
+                source,
+            } => (variance, excess_kurtosis, source),
+            other => panic!("not an exact variance: {other:?}"),
+        }
+    }
+
+    fn skipped(v: VarianceReference) -> String {
+        match v {
+            VarianceReference::Skipped(reason) => reason,
+            other => panic!("not skipped: {other:?}"),
+        }
+    }
+
+    fn close(a: f64, b: f64, rel: f64) -> bool {
+        (a - b).abs() <= rel * b.abs()
+    }
+
+    #[test]
+    fn rings_where_nothing_moves_are_refused_naming_n_and_l() {
+        // RingPoint::new's contract: N = 0 and N = L move nothing, so there is nothing to
+        // certify (an empty or a full ring has flow 0 whatever the simulator does).
+        for (l, n) in [(10, 0), (10, 10), (1, 1), (1, 0)] {
+            for rule in [RingRule::Parallel, RingRule::RandomSequential] {
+                let err = RingPoint::new(rule, l, n, (1, 2)).unwrap_err();
+                assert!(
+                    err.to_string()
+                        .contains(&format!("N = {n} on L = {l}: nothing moves")),
+                    "{rule} {l} {n}: {err}"
+                );
+            }
+        }
+        // A point built field by field is refused by validate, by the checkpoint and by
+        // the reference lattice's check, before anything runs.
+        let mut full = pt(RingRule::Parallel, 10, 3, (1, 2));
+        full.n = 10;
+        assert!(full.validate().is_err());
+        assert!(full.checkpoint(vec![0.0; 10]).is_err());
+        assert!(ReferenceLattice::check_point(&full).is_err());
+        assert!(ReferenceLattice
+            .check(&full, &Budget::DEFAULT)
+            .unwrap_err()
+            .to_string()
+            .contains("nothing moves"));
+        // Every N strictly between: N = 1 .. L - 1.
+        let l3 = RingPoint::sweep(RingRule::Parallel, 3, (1, 2)).unwrap();
+        assert_eq!(l3.iter().map(|q| q.n).collect::<Vec<_>>(), [1, 2]);
+    }
+
+    #[test]
+    fn densities_round_to_the_nearest_n_and_are_refused_naming_the_density() {
+        // N = round(rho L), ties away from zero: 0.375 * 4 = 1.5 (exact in binary) -> 2;
+        // 0.3 * 20 = 6, 0.31 * 20 = 6.2 -> 6 (kept once), 0.1 * 20 = 2 (by hand).
+        let q = RingPoint::at_densities(RingRule::Parallel, 4, (1, 2), &[0.375]).unwrap();
+        assert_eq!(q.iter().map(|q| q.n).collect::<Vec<_>>(), [2]);
+        let q = RingPoint::at_densities(RingRule::Parallel, 20, (1, 2), &[0.3, 0.31, 0.1]).unwrap();
+        assert_eq!(q.iter().map(|q| q.n).collect::<Vec<_>>(), [6, 2]);
+        assert_eq!(q[0], pt(RingRule::Parallel, 20, 6, (1, 2)));
+        // Outside (0, 1), NaN, and densities whose nearest N is 0 (0.01 * 20 = 0.2) or
+        // L (0.99 * 20 = 19.8 -> 20): refused, naming the density as given.
+        for bad in [0.0, 1.0, -0.5, 1.5, f64::NAN, 0.01, 0.99] {
+            let err =
+                RingPoint::at_densities(RingRule::Parallel, 20, (1, 2), &[0.5, bad]).unwrap_err();
+            assert!(
+                err.to_string()
+                    .starts_with(&format!("density = {bad} is outside (0, 1)")),
+                "{bad}: {err}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_point_names_its_rule_size_and_p_as_given() {
+        let a = pt(RingRule::Parallel, 20, 6, (3, 4));
+        assert_eq!(a.label(), "parallel L=20 N=6 p=0.75");
+        assert_eq!(a.p_f64(), 0.75);
+        let b = pt(RingRule::RandomSequential, 10, 4, (1, 3));
+        assert_eq!(b.label(), "random-sequential L=10 N=4 p=1/3");
+        assert_eq!(b.p_text(), "1/3");
+        assert_eq!(b.p_f64(), 1.0 / 3.0);
+    }
+
+    #[test]
+    fn the_target_is_the_exact_flow_written_by_hand() {
+        // Random-sequential (DESIGN.md 2.4): J = p N (L - N) / (L (L - 1)); L = 10, N = 4,
+        // p = 1/2: 12 / 90 = 2/15. Rule-184: J = min(N, L - N) / L = 3/10.
+        let rs = pt(RingRule::RandomSequential, 10, 4, (1, 2));
+        let r184 = pt(RingRule::Rule184, 10, 3, (1, 1));
+        #[cfg(feature = "mpfr")]
+        {
+            // The f64 nearest to J, and no enclosure to allow for.
+            assert_eq!(rs.target().unwrap(), (2.0 / 15.0, 0.0));
+            assert_eq!(r184.target().unwrap(), (0.3, 0.0));
+            assert_eq!(rs.checkpoint(vec![0.1; 10]).unwrap().target_bound, 0.0);
+        }
+        for (point, j) in [(&rs, 2.0 / 15.0), (&r184, 0.3)] {
+            let (t, b) = point.target().unwrap();
+            assert!((t - j).abs() <= b + 1e-16, "{point:?}: {t} +- {b}");
+            assert!(b <= 1e-9 * j, "{b}");
+            assert!((point.exact_flow().unwrap() - j).abs() <= 1e-16);
+        }
+    }
+
+    #[test]
+    fn the_checkpoint_has_the_rules_range_resolution_and_method() {
+        // Parallel L = 20, N = 6: at most min(N, L - N) = 6 hops a step, so a replica flow
+        // lies in [0, 6/20]; the velocity of a flow is flow * L / N (DESIGN.md 2.1).
+        let point = pt(RingRule::Parallel, 20, 6, (3, 4));
+        let c = point.checkpoint(vec![0.2; 10]).unwrap();
+        assert_eq!(c.range, (0.0, 0.3));
+        assert_eq!(c.velocity_scale, 20.0 / 6.0);
+        assert_eq!(c.method, Method::StudentT);
+        assert_eq!(c.label, "parallel L=20 N=6 p=0.75");
+        assert_eq!(c.resolution, None);
+        // T counted steps: one hop is worth 1 / (L T) = 1 / 20000 of flow.
+        let c = point.checkpoint_of_run(vec![0.2; 10], 1000).unwrap();
+        assert_eq!(c.resolution, Some(1.0 / 20_000.0));
+        assert_eq!(c.steps, Some(1000));
+        assert!(point
+            .checkpoint_of_run(vec![0.2; 10], 0)
+            .unwrap_err()
+            .to_string()
+            .contains("steps = 0 is outside [1, inf)"));
+        // Random-sequential: up to L hops a step (L elementary updates), range [0, 1].
+        let rs = pt(RingRule::RandomSequential, 10, 4, (1, 2));
+        assert_eq!(rs.checkpoint(vec![0.1; 10]).unwrap().range, (0.0, 1.0));
+        // Deterministic at p = 1 (parallel's p = 1 is rule 184, DESIGN.md 2.4): exact
+        // equality and no variance test; the same ring at p = 3/4 gets a t test.
+        let det = pt(RingRule::Parallel, 10, 3, (1, 1));
+        let c = det.checkpoint_of_run(vec![0.3], 100).unwrap();
+        assert_eq!(c.method, Method::ExactEquality);
+        assert_eq!(
+            c.variance,
+            VarianceReference::Skipped("deterministic rule".into())
+        );
+        let c = pt(RingRule::Parallel, 10, 3, (3, 4))
+            .checkpoint_of_run(vec![0.3; 10], 1000)
+            .unwrap();
+        assert_eq!(c.method, Method::StudentT);
+        assert!(exact(c.variance).2.contains("T = 1000"));
+    }
+
+    #[test]
+    fn the_burn_in_advice_bounds_a_uniform_starts_transient() {
+        // Parallel L = 20, N = 6, p = 3/4: its uniform start is not stationary; burn-in
+        // 10 ceil(20^1.5) = 10 * 90 = 900 steps (by hand: 20^1.5 = 89.4). The first step
+        // from a uniform start has flow p N (L - N) / (L (L - 1)) = 0.75 * 84 / 380 =
+        // 63/380 (models/parallel.rs, by hand), below J: a transient lowers the hops, by
+        // at most (burn-in) L (J - 63/380) per replica.
+        let point = pt(RingRule::Parallel, 20, 6, (3, 4));
+        let j = point.exact_flow().unwrap();
+        let first = 63.0 / 380.0;
+        assert!(first < j, "{first} {j}");
+        let advice = point
+            .checkpoint_of_run(vec![0.2; 10], 1000)
+            .unwrap()
+            .burn_in_advice
+            .unwrap();
+        assert_eq!(advice.steps, 900);
+        let (lo, hi) = advice.excess_hops;
+        assert!(close(lo, 900.0 * 20.0 * (first - j), 1e-12), "{lo}");
+        assert_eq!(hi, 0.0);
+        // Sublattice-parallel L = 10, N = 4 knows no first step: the physical range,
+        // either sign: from -(320 L) J to 320 L (max flow - J), 320 = 10 ceil(10^1.5).
+        let sub = pt(RingRule::SublatticeParallel, 10, 4, (1, 2));
+        let c = sub.checkpoint_of_run(vec![0.2; 10], 1000).unwrap();
+        let advice = c.burn_in_advice.unwrap();
+        let js = sub.exact_flow().unwrap();
+        assert_eq!(advice.steps, 320);
+        assert!(close(advice.excess_hops.0, -3200.0 * js, 1e-12));
+        assert!(close(
+            advice.excess_hops.1,
+            3200.0 * (c.range.1 - js),
+            1e-12
+        ));
+        // Random-sequential's uniform start is stationary: no advice.
+        let rs = pt(RingRule::RandomSequential, 10, 4, (1, 2));
+        assert_eq!(
+            rs.checkpoint_of_run(vec![0.1; 10], 1000)
+                .unwrap()
+                .burn_in_advice,
+            None
+        );
+    }
+
+    #[test]
+    fn the_exact_variance_of_independent_hops_is_binomial() {
+        // Random-sequential L = 2, N = 1: each elementary update picks the particle's bond
+        // with probability 1/2 and hops with p, whatever the state, so the hops of the
+        // L T = 2T updates of T steps are independent Bernoulli(p/2): S_T ~ Bin(2T, q),
+        // q = p/2, Var = 2T q (1 - q), fourth cumulant 2T q (1 - q) (1 - 6 q (1 - q)) (by
+        // hand). p = 1/2, T = 1000: Var = 2000 * 3/16 = 375, kappa_4 = 375 (1 - 18/16) =
+        // -46.875, J_r = S_T / 2000.
+        let point = pt(RingRule::RandomSequential, 2, 1, (1, 2));
+        let j = point.exact_flow().unwrap();
+        assert_eq!(j, 0.25);
+        let (var, kurt, source) = exact(point.hop_variance(1000, j).unwrap());
+        assert!(close(var, 375.0 / 2000.0_f64.powi(2), 1e-9), "{var}");
+        assert!(close(kurt, -46.875 / 375.0_f64.powi(2), 1e-6), "{kurt}");
+        assert_eq!(source, format!("{KERNEL_SOURCE}, T = 1000"));
+        // Below MIN_HOP_VARIANCE = 100 hops^2 no test: T = 266 gives 532 * 3/16 = 99.75,
+        // T = 267 gives 100.125 (by hand).
+        let reason = skipped(point.hop_variance(266, j).unwrap());
+        assert!(reason.contains("99.750 is below 100"), "{reason}");
+        let (var, _, _) = exact(point.hop_variance(267, j).unwrap());
+        assert!(close(var, 100.125 / 534.0_f64.powi(2), 1e-9), "{var}");
+    }
+
+    #[test]
+    fn a_hop_variance_of_exactly_the_minimum_is_tested() {
+        // MIN_HOP_VARIANCE's contract: only variances *below* it are skipped. Var(S_T) =
+        // 100 hops^2 over L T = 20 cell-steps: Var J_r = 100 / 400 = 1/4.
+        let (var, kurt, source) = exact(hop_variance_reference(
+            MIN_HOP_VARIANCE,
+            0.5,
+            20.0,
+            "by hand".into(),
+        ));
+        assert_eq!((var, kurt, source.as_str()), (0.25, 0.5, "by hand"));
+        assert!(matches!(
+            hop_variance_reference(99.999, 0.0, 20.0, String::new()),
+            VarianceReference::Skipped(_)
+        ));
+    }
+
+    /// The law of the hop count S_T of forward-sweep L = 2, N = 1 from its stationary
+    /// law, by dynamic programming over (state, count), written out by hand: the sweep
+    /// updates cell 0, then cell 1. State A (particle on cell 0): it hops to cell 1 with
+    /// p, where the update of cell 1 moves it on to cell 0 with p: back to A with 0 hops
+    /// (1 - p) or 2 hops (p^2), to B with 1 hop (p (1 - p)). State B (particle on cell
+    /// 1): to A with 1 hop (p), stays (1 - p). Stationary: pi_A p (1 - p) = pi_B p, so
+    /// pi_A = 1 / (2 - p). Returns the mean, variance and fourth cumulant of S_T.
+    fn forward_sweep_l2_cumulants(p: f64, steps: usize) -> (f64, f64, f64) {
+        let q = 1.0 - p;
+        // dist[state][count]
+        let mut a = vec![0.0; 2 * steps + 1];
+        let mut b = vec![0.0; 2 * steps + 1];
+        a[0] = 1.0 / (2.0 - p);
+        b[0] = q / (2.0 - p);
+        for _ in 0..steps {
+            let mut na = vec![0.0; 2 * steps + 1];
+            let mut nb = vec![0.0; 2 * steps + 1];
+            for k in 0..=2 * steps {
+                if a[k] != 0.0 {
+                    na[k] += a[k] * q;
+                    nb[k + 1] += a[k] * p * q;
+                    na[k + 2] += a[k] * p * p;
+                }
+                if b[k] != 0.0 {
+                    na[k + 1] += b[k] * p;
+                    nb[k] += b[k] * q;
+                }
+            }
+            (a, b) = (na, nb);
+        }
+        let prob: Vec<f64> = a.iter().zip(&b).map(|(x, y)| x + y).collect();
+        let mean: f64 = prob.iter().enumerate().map(|(k, w)| k as f64 * w).sum();
+        let moment = |e: i32| -> f64 {
+            prob.iter()
+                .enumerate()
+                .map(|(k, w)| (k as f64 - mean).powi(e) * w)
+                .sum()
+        };
+        let (m2, m4) = (moment(2), moment(4));
+        (mean, m2, m4 - 3.0 * m2 * m2)
+    }
+
+    #[test]
+    fn the_exact_variance_of_a_two_state_sweep_is_that_of_the_chain_by_hand() {
+        // Forward-sweep L = 2, N = 1, p = 1/2 (the chain of forward_sweep_l2_cumulants):
+        // two transitions from A lead back to A (with 0 and with 2 hops), so the kernel's
+        // probabilities must be summed per next state for the stationary law; J = E[hops]
+        // / L = (2p / (2 - p)) / 2 = 1/3 (by hand).
+        let point = pt(RingRule::ForwardSweep, 2, 1, (1, 2));
+        let j = point.exact_flow().unwrap();
+        assert!((j - 1.0 / 3.0).abs() < 1e-15, "{j}");
+        let t = 500usize;
+        let (mean, var_s, k4) = forward_sweep_l2_cumulants(0.5, t);
+        assert!(close(mean, 2.0 * t as f64 / 3.0, 1e-12), "{mean}");
+        let (var, kurt, _) = exact(point.hop_variance(t as u64, j).unwrap());
+        let cells = 2.0 * t as f64;
+        assert!(
+            close(var * cells * cells, var_s, 1e-9),
+            "{} {var_s}",
+            var * cells * cells
+        );
+        // The kurtosis T c_4 / Var(S_T)^2 from the fourth-cumulant rate c_4, here the
+        // growth of the DP's kappa_4 from T to 2T per step (the constant term cancels).
+        let (_, _, k4_2t) = forward_sweep_l2_cumulants(0.5, 2 * t);
+        let rate = (k4_2t - k4) / t as f64;
+        assert!(
+            close(kurt, t as f64 * rate / (var_s * var_s), 1e-6),
+            "{kurt} {}",
+            t as f64 * rate / (var_s * var_s)
+        );
+    }
+
+    #[test]
+    fn an_exact_variance_is_known_up_to_l_12_and_for_long_random_sequential_runs() {
+        // The kernel: every ring of L <= 12 cells (C(12, 6) = 924 states at most), whatever
+        // the steps; not L = 13 or L = 40 with N = 1 (40 states, but beyond the kernel's L).
+        for (l, n) in [(12, 6), (12, 1), (2, 1)] {
+            assert!(pt(RingRule::Parallel, l, n, (3, 4)).exact_variance_known(1));
+        }
+        for (l, n) in [(13, 1), (40, 1), (50, 15)] {
+            let p = pt(RingRule::Parallel, l, n, (3, 4));
+            assert!(!p.exact_variance_known(1_000_000), "{l} {n}");
+            let reason = skipped(p.hop_variance(1_000_000, 0.1).unwrap());
+            assert!(
+                reason.contains(&format!("no exact variance for parallel at L = {l}")),
+                "{reason}"
+            );
+        }
+        // Random-sequential beyond the kernel: DEM's rate for T >= 10 L^1.5 (L = 16:
+        // 10 * 64 = 640 exactly; L = 50: 3535.5, by hand).
+        for (l, n, relax) in [(16, 4, 640), (50, 15, 3536)] {
+            let p = pt(RingRule::RandomSequential, l, n, (3, 4));
+            assert!(p.exact_variance_known(relax), "{l} {relax}");
+            assert!(!p.exact_variance_known(relax - 1), "{l} {relax}");
+        }
+        let rs = pt(RingRule::RandomSequential, 16, 4, (3, 4));
+        assert!(rs.exact_variance_known(1_000_000));
+        let reason = skipped(rs.hop_variance(639, 0.15).unwrap());
+        assert!(reason.contains("T = 639 < 10 L^1.5 = 640"), "{reason}");
+    }
+
+    #[test]
+    fn a_long_random_sequential_run_is_tested_against_dems_rate() {
+        // DEM's variance rate (DESIGN.md 2.6; the function is checked against the exact
+        // kernel in tests/certify.rs) times T, over (L T)^2 for the flow, kurtosis 0.
+        let point = pt(RingRule::RandomSequential, 50, 15, (3, 4));
+        let j = point.exact_flow().unwrap();
+        // J = p N (L - N) / (L (L - 1)) = 0.75 * 15 * 35 / 2450 = 0.16071428... (by hand)
+        assert!((j - 0.75 * 525.0 / 2450.0).abs() < 1e-16);
+        let rate = dem_variance_rate(50, 15, 0.75, j);
+        for t in [3536u64, 10_000] {
+            let (var, kurt, source) = exact(point.hop_variance(t, j).unwrap());
+            let cells = 50.0 * t as f64;
+            assert!(close(var, rate * t as f64 / (cells * cells), 1e-12), "{t}");
+            assert_eq!(kurt, 0.0);
+            assert!(source.contains("Derrida-Evans-Mukamel"), "{source}");
+        }
+        let reason = skipped(point.hop_variance(3535, j).unwrap());
+        assert!(reason.contains("T = 3535 < 10 L^1.5 = 3536"), "{reason}");
+    }
+
+    /// A simulator that returns hops from the replica's index and records what it was
+    /// asked (`(index, seed, burn_in, steps, p)`).
+    #[derive(Clone, Default)]
+    struct Recorder(std::sync::Arc<std::sync::Mutex<Vec<(usize, u64, u64, u64, f64)>>>);
+
+    impl Simulator for Recorder {
+        fn hops(&mut self, r: &Replica<'_>) -> Result<u64, Error> {
+            self.0
+                .lock()
+                .unwrap()
+                .push((r.index, r.seed, r.burn_in, r.steps, r.p));
+            Ok(1000 + 7 * r.index as u64)
+        }
+    }
+
+    #[test]
+    fn replicas_get_their_seeds_burn_in_and_flow_hops_over_l_t() {
+        // Parallel L = 20, N = 6: replica i gets seed replica_seed(master, i), the
+        // budget's steps, p = 0.75 and, with no burn-in given, the default of a simulator
+        // from a uniform start: 10 ceil(20^1.5) = 900 steps (by hand). Its flow is
+        // hops / (L T), here (1000 + 7 i) / 20000.
+        let point = pt(RingRule::Parallel, 20, 6, (3, 4));
+        let budget = Budget {
+            replicas: 13,
+            steps: 1000,
+            ..Budget::DEFAULT
+        };
+        let rec = Recorder::default();
+        assert_eq!(rec.default_burn_in(&point), 900);
+        let flows = replica_flows(&mut rec.clone(), &point, &budget, 42).unwrap();
+        let want: Vec<f64> = (0..13).map(|i| (1000 + 7 * i) as f64 / 20_000.0).collect();
+        assert_eq!(flows, want);
+        let calls = rec.0.lock().unwrap().clone();
+        let asked: Vec<_> = (0..13)
+            .map(|i| (i, replica_seed(42, i as u64), 900, 1000, 0.75))
+            .collect();
+        assert_eq!(calls, asked);
+        // On all cores: the same flows in index order, each replica run once.
+        let par = Recorder::default();
+        assert_eq!(
+            replica_flows_parallel(&par, &point, &budget, 42).unwrap(),
+            want
+        );
+        let mut calls = par.0.lock().unwrap().clone();
+        calls.sort_by_key(|c| c.0);
+        assert_eq!(calls, asked);
+        // A burn-in given in the budget is what every replica gets.
+        let rec = Recorder::default();
+        let given = Budget {
+            burn_in: Some(5),
+            ..budget
+        };
+        replica_flows(&mut rec.clone(), &point, &given, 42).unwrap();
+        assert!(rec.0.lock().unwrap().iter().all(|c| c.2 == 5));
+        // Zero steps are refused by both, naming the value.
+        let zero = Budget { steps: 0, ..budget };
+        for err in [
+            replica_flows(&mut Recorder::default(), &point, &zero, 1).unwrap_err(),
+            replica_flows_parallel(&Recorder::default(), &point, &zero, 1).unwrap_err(),
+        ] {
+            assert!(
+                err.to_string().contains("steps = 0 is outside [1, inf)"),
+                "{err}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_reference_lattice_burns_in_only_without_an_exact_sampler() {
+        // Parallel has an exact stationary sampler (no burn-in); shuffled has none: ten
+        // KPZ relaxation times, 10 ceil(10^1.5) = 320 at L = 10 (by hand). A simulator of
+        // the user's is assumed to start uniform: random-sequential's uniform start is
+        // stationary (0), shuffled's is not (320).
+        let par = pt(RingRule::Parallel, 10, 4, (1, 2));
+        let shuf = pt(RingRule::Shuffled, 10, 4, (1, 2));
+        let rs = pt(RingRule::RandomSequential, 10, 4, (1, 2));
+        assert_eq!(ReferenceLattice.default_burn_in(&par), 0);
+        assert_eq!(ReferenceLattice.default_burn_in(&shuf), 320);
+        assert_eq!(Recorder::default().default_burn_in(&rs), 0);
+        assert_eq!(Recorder::default().default_burn_in(&shuf), 320);
+    }
+
+    #[test]
+    fn the_reference_lattice_counts_rule_184s_hops_and_refuses_what_it_cannot_hold() {
+        // Rule-184, L = 10, N = 3: after its burn-in every step moves min(N, L - N) = 3
+        // particles (DESIGN.md 2.4), so T = 100 steps make 300 hops, through the closure
+        // interface and the reference lattice alike.
+        let point = pt(RingRule::Rule184, 10, 3, (1, 1));
+        let replica = Replica {
+            point: &point,
+            p: 1.0,
+            burn_in: ReferenceLattice.default_burn_in(&point),
+            steps: 100,
+            seed: 9,
+            index: 0,
+        };
+        assert_eq!(ReferenceLattice.hops(&replica).unwrap(), 300);
+        assert_eq!(ReferenceLattice::try_hops(&replica).unwrap(), 300);
+        let mut closure = |r: &Replica<'_>| 3 * r.steps;
+        assert_eq!(closure.hops(&replica).unwrap(), 300);
+        // A ring beyond the lattice's MAX_CELLS = 2^32 - 1 cells is refused by its check
+        // before any replica runs (the point itself is valid).
+        let huge = pt(RingRule::Parallel, 1 << 33, 1, (1, 2));
+        let err = ReferenceLattice.check(&huge, &Budget::DEFAULT).unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("L = 8589934592 exceeds the lattice's limit"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn the_reference_spread_is_drawn_from_the_salted_master_seed() {
+        // reference_spread's contract: `replicas` reference-lattice replicas with seeds
+        // replica_seed(master ^ REFERENCE_SALT, i), the rule's own burn-in.
+        let point = pt(RingRule::Parallel, 20, 6, (3, 4));
+        let budget = Budget {
+            replicas: 20,
+            steps: 200,
+            ..Budget::DEFAULT
+        };
+        let want =
+            replica_flows(&mut ReferenceLattice, &point, &budget, 7 ^ REFERENCE_SALT).unwrap();
+        assert_eq!(
+            point.reference_spread(20, 200, 7).unwrap(),
+            VarianceReference::ReferenceSample {
+                source: "20 reference-lattice replicas of 200 steps".into(),
+                replicas: want,
+            }
+        );
+    }
+
+    #[test]
+    fn a_plan_tests_the_spread_against_the_reference_lattice_without_an_exact_variance() {
+        let budget = |replicas| Budget {
+            replicas,
+            steps: 100,
+            ..Budget::DEFAULT
+        };
+        // Parallel L = 30 has no exact variance: 20 replicas (MIN_SPREAD_REPLICAS) get a
+        // reference sample of as many reference-lattice replicas, 19 get a reason.
+        let far = pt(RingRule::Parallel, 30, 9, (3, 4));
+        let plan = plan_checkpoints(
+            std::slice::from_ref(&far),
+            &budget(20),
+            ALPHA,
+            7,
+            |_| Ok(()),
+        )
+        .unwrap();
+        assert_eq!(plan.len(), 1);
+        let c = &plan[0];
+        assert_eq!(c.out_of_range, RangePolicy::Reject);
+        assert_eq!(c.max_bias, DEFAULT_MAX_BIAS);
+        assert_eq!(c.replicas, Vec::<f64>::new());
+        match &c.variance {
+            VarianceReference::ReferenceSample { replicas, .. } => assert_eq!(replicas.len(), 20),
+            other => panic!("{other:?}"),
+        }
+        let plan = plan_checkpoints(
+            std::slice::from_ref(&far),
+            &budget(19),
+            ALPHA,
+            7,
+            |_| Ok(()),
+        )
+        .unwrap();
+        let reason = skipped(plan[0].variance.clone());
+        assert!(reason.contains("19 replicas are too few"), "{reason}");
+        // A ring with the exact kernel keeps its exact variance.
+        let near = pt(RingRule::Parallel, 12, 4, (3, 4));
+        let plan = plan_checkpoints(&[near], &budget(20), ALPHA, 7, |_| Ok(())).unwrap();
+        assert!(exact(plan[0].variance.clone()).2.contains("T = 100"));
+    }
+
+    #[test]
+    fn bad_budgets_and_alphas_are_refused_before_any_replica_runs() {
+        // DESIGN.md 4 / plan_checkpoints: bad input is refused at once, naming it, not
+        // after a long simulation: the simulator is never asked for a replica.
+        let point = pt(RingRule::Parallel, 12, 4, (3, 4));
+        let ok = Budget {
+            replicas: 10,
+            steps: 100,
+            ..Budget::DEFAULT
+        };
+        let cases: Vec<(Budget, f64, &str)> = vec![
+            (ok, 0.0, "alpha = 0 is outside (0, 1)"),
+            (ok, 1.0, "alpha = 1 is outside (0, 1)"),
+            (ok, f64::NAN, "alpha = NaN is outside (0, 1)"),
+            (
+                Budget { replicas: 0, ..ok },
+                ALPHA,
+                "replicas = 0 is outside",
+            ),
+            (Budget { steps: 0, ..ok }, ALPHA, "steps = 0 is outside"),
+            (
+                Budget {
+                    max_bias: 0.0,
+                    ..ok
+                },
+                ALPHA,
+                "max_bias = 0 is outside",
+            ),
+            (
+                Budget {
+                    max_bias: f64::INFINITY,
+                    ..ok
+                },
+                ALPHA,
+                "max_bias = inf is outside",
+            ),
+            (
+                Budget {
+                    max_bias: f64::NAN,
+                    ..ok
+                },
+                ALPHA,
+                "max_bias = NaN is outside",
+            ),
+        ];
+        for (budget, alpha, msg) in cases {
+            let rec = Recorder::default();
+            let err = certify(
+                &mut rec.clone(),
+                std::slice::from_ref(&point),
+                &budget,
+                1,
+                alpha,
+            )
+            .unwrap_err();
+            assert!(err.to_string().contains(msg), "{msg}: {err}");
+            let err = certify_parallel(&rec, std::slice::from_ref(&point), &budget, 1, alpha)
+                .unwrap_err();
+            assert!(err.to_string().contains(msg), "{msg}: {err}");
+            assert!(rec.0.lock().unwrap().is_empty(), "{msg}: a replica ran");
+        }
+        // The smallest good values pass: one replica... is refused later (fewer than
+        // MIN_REPLICAS), but by the certification, after the plan accepted it.
+        let plan = plan_checkpoints(
+            std::slice::from_ref(&point),
+            &Budget {
+                replicas: 1,
+                steps: 1,
+                max_bias: 1e-300,
+                ..ok
+            },
+            1e-300,
+            1,
+            |_| Ok(()),
+        );
+        assert!(plan.is_ok(), "{plan:?}");
+    }
+
+    #[test]
+    fn a_correct_simulator_is_certified_and_a_biased_one_rejected() {
+        // The reference lattice at parallel L = 12, N = 4, p = 3/4 is certified by both
+        // entry points with the same certificate at the default budget (32 x 20,000); a simulator whose replicas carry one
+        // hop in 50 extra (a 2% bias, above the gate's 1%) is rejected.
+        let point = pt(RingRule::Parallel, 12, 4, (3, 4));
+        let budget = Budget::DEFAULT;
+        let a = certify(
+            &mut ReferenceLattice,
+            std::slice::from_ref(&point),
+            &budget,
+            3,
+            ALPHA,
+        )
+        .unwrap();
+        assert_eq!(a.verdict(), Verdict::Certified, "{}", a.summary());
+        let b = certify_parallel(
+            &ReferenceLattice,
+            std::slice::from_ref(&point),
+            &budget,
+            3,
+            ALPHA,
+        )
+        .unwrap();
+        assert_eq!(a, b);
+        let mut biased = |r: &Replica<'_>| {
+            let h = ReferenceLattice::try_hops(r).unwrap();
+            h + h / 50
+        };
+        let c = certify(&mut biased, &[point], &budget, 3, ALPHA).unwrap();
+        assert_eq!(c.verdict(), Verdict::Rejected, "{}", c.summary());
+    }
 }
