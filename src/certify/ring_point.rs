@@ -103,17 +103,19 @@ impl RingPoint {
         let p = p.to_exact("p")?;
         let mut out: Vec<RingPoint> = Vec::with_capacity(densities.len());
         for &rho in densities {
-            if !(rho > 0.0 && rho < 1.0) {
-                return Err(Error::out_of_range("density", rho, "(0, 1)"));
-            }
-            let n = (rho * l as f64).round() as u64;
-            if n == 0 || n >= l {
+            // One test covers the range and NaN: `rho L` (rounded once, monotone in rho) is
+            // at most 0 for rho <= 0, at least L for rho >= 1, and NaN compares false; a
+            // separate `0 < rho < 1` test before it could never decide alone
+            // (docs/mutants.md).
+            let n = (rho * l as f64).round();
+            if !(n >= 1.0 && n < l as f64) {
                 return Err(Error::out_of_range(
                     "density",
                     rho,
                     &format!("(0, 1) with 0 < round(rho L) < L = {l}"),
                 ));
             }
+            let n = n as u64;
             if !out.iter().any(|q| q.n == n) {
                 #[allow(clippy::needless_borrows_for_generic_args)]
                 out.push(RingPoint::new(rule, l, n, &p)?);
@@ -970,7 +972,7 @@ mod tests {
         assert_eq!(q[0], pt(RingRule::Parallel, 20, 6, (1, 2)));
         // Outside (0, 1), NaN, and densities whose nearest N is 0 (0.01 * 20 = 0.2) or
         // L (0.99 * 20 = 19.8 -> 20): refused, naming the density as given.
-        for bad in [0.0, 1.0, -0.5, 1.5, f64::NAN, 0.01, 0.99] {
+        for bad in [0.0, 1.0, -0.5, 1.5, f64::NAN, f64::INFINITY, 0.01, 0.99] {
             let err =
                 RingPoint::at_densities(RingRule::Parallel, 20, (1, 2), &[0.5, bad]).unwrap_err();
             assert!(
@@ -1234,6 +1236,11 @@ mod tests {
         assert!(rs.exact_variance_known(1_000_000));
         let reason = skipped(rs.hop_variance(639, 0.15).unwrap());
         assert!(reason.contains("T = 639 < 10 L^1.5 = 640"), "{reason}");
+        // T = 10 L^1.5 itself is a long run (the documented `T >= 10 L^{3/2}`).
+        let j = rs.exact_flow().unwrap();
+        assert!(exact(rs.hop_variance(640, j).unwrap())
+            .2
+            .contains("Derrida-Evans-Mukamel"));
     }
 
     #[test]
