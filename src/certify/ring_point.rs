@@ -1266,7 +1266,10 @@ mod tests {
     /// A simulator that returns hops from the replica's index and records what it was
     /// asked (`(index, seed, burn_in, steps, p)`).
     #[derive(Clone, Default)]
-    struct Recorder(std::sync::Arc<std::sync::Mutex<Vec<(usize, u64, u64, u64, f64)>>>);
+    struct Recorder(std::sync::Arc<std::sync::Mutex<Vec<Asked>>>);
+
+    /// What one replica was asked: `(index, seed, burn_in, steps, p)`.
+    type Asked = (usize, u64, u64, u64, f64);
 
     impl Simulator for Recorder {
         fn hops(&mut self, r: &Replica<'_>) -> Result<u64, Error> {
