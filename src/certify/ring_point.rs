@@ -178,18 +178,7 @@ impl RingPoint {
         #[cfg(not(feature = "mpfr"))]
         {
             let e = crate::ring::pure::flow_enclosure(self.rule, self.l, self.n, &self.p)?;
-            if e.relative_width() > crate::ring::pure::PURE_MAX_RELATIVE_WIDTH {
-                return Err(Error::Unsupported {
-                    reason: format!(
-                        "{}: the pure-Rust enclosure {e} of the exact flow is wider than {:e} relative (enable feature mpfr for the exact value)",
-                        self.label(),
-                        crate::ring::pure::PURE_MAX_RELATIVE_WIDTH
-                    ),
-                });
-            }
-            let t = e.mid();
-            let b = (e.hi() - t).max(t - e.lo()).next_up();
-            Ok((t, b))
+            pure_target(&e, &self.label())
         }
     }
 
@@ -367,6 +356,25 @@ impl RingPoint {
         };
         Ok(hop_variance_reference(hop_var, kurt, cells_steps, source))
     }
+}
+
+/// The pure-Rust target of [`RingPoint::target`] from the proved enclosure `e` of the
+/// exact flow of the point `label`: its midpoint `t` and `b` at least the distance from
+/// `t` to either end (so `|J - t| <= b`); refused beyond
+/// [`crate::ring::pure::PURE_MAX_RELATIVE_WIDTH`].
+#[cfg(not(feature = "mpfr"))]
+fn pure_target(e: &crate::scalar::Enclosure, label: &str) -> Result<(f64, f64), Error> {
+    if e.relative_width() > crate::ring::pure::PURE_MAX_RELATIVE_WIDTH {
+        return Err(Error::Unsupported {
+            reason: format!(
+                "{label}: the pure-Rust enclosure {e} of the exact flow is wider than {:e} relative (enable feature mpfr for the exact value)",
+                crate::ring::pure::PURE_MAX_RELATIVE_WIDTH
+            ),
+        });
+    }
+    let t = e.mid();
+    let b = (e.hi() - t).max(t - e.lo()).next_up();
+    Ok((t, b))
 }
 
 /// Where the kernel-based variance comes from, for the report.
@@ -1013,6 +1021,25 @@ mod tests {
             assert!(b <= 1e-9 * j, "{b}");
             assert!((point.exact_flow().unwrap() - j).abs() <= 1e-16);
         }
+    }
+
+    #[cfg(not(feature = "mpfr"))]
+    #[test]
+    fn the_pure_target_covers_its_enclosure_and_refuses_a_wide_one() {
+        // RingPoint::target without mpfr: the midpoint t and a b with [lo, hi] inside
+        // [t - b, t + b], b about the half-width; an enclosure wider than
+        // PURE_MAX_RELATIVE_WIDTH = 1e-9 relative is refused, naming the point.
+        let e = crate::scalar::Enclosure::from_range(0.25, 0.25 * (1.0 + 1e-10));
+        let (t, b) = pure_target(&e, "p").unwrap();
+        assert!(t - b <= e.lo() && e.hi() <= t + b, "{t} {b}");
+        assert!(b <= 0.25 * 0.6e-10, "{b}");
+        let wide = crate::scalar::Enclosure::from_range(0.25, 0.25 * (1.0 + 1e-8));
+        let err = pure_target(&wide, "parallel L=20 N=6 p=0.75").unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("parallel L=20 N=6 p=0.75: the pure-Rust enclosure"),
+            "{err}"
+        );
     }
 
     #[test]
