@@ -327,11 +327,12 @@ pub fn certify_series(
             within_ss += (c * sq - s * s) as f64 / counted as f64;
             n_steps += counted;
         }
-        if cut_failed {
+        if let (true, Some(d_star)) = (cut_failed, cut) {
+            // MSER-5's own point d*, not `d` (which is the whole run once it is left out).
             notes.push(format!(
                 "run {}: the MSER-5 truncation point ({} of {} steps) lies in the second half of the run: the run is too short for its transient, or it drifts; it was left out",
                 run.label,
-                d as u64 * MSER_BLOCK,
+                d_star as u64 * MSER_BLOCK,
                 run.steps()
             ));
         } else if cut.is_none() {
@@ -671,5 +672,321 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(err.contains("longer than"), "{err}");
+    }
+
+    /// Rule-184, L = 10, N = 3: after the transient every step moves exactly
+    /// `min(N, L - N) = 3` cars (DESIGN.md 2.4), so the exact flow is J = 3/10, judged by
+    /// exact equality. Batches of 320 steps (`10 * 10^1.5 = 316.2`, rounded up to a
+    /// multiple of 5).
+    fn rule184() -> RingPoint {
+        RingPoint::new(crate::RingRule::Rule184, 10, 3, 1).unwrap()
+    }
+
+    /// Parallel L = 4, N = 2, p = 3/4: batches of `10 * 4^1.5 = 80` steps.
+    fn parallel4() -> RingPoint {
+        RingPoint::new(crate::RingRule::Parallel, 4, 2, (3, 4)).unwrap()
+    }
+
+    /// One batch of 80 steps: 16 blocks of 5 equal steps, each block all 2s (H) or all
+    /// 0s (L). `x`: (H L) x 7, H, H (9 H: 90 hops, flow 90 / (4 * 80) = 9/32); else
+    /// (H L) x 7, L, L (70 hops, flow 7/32).
+    fn batch(x: bool) -> Vec<u64> {
+        let (h, l) = ([2u64; 5], [0u64; 5]);
+        let mut out: Vec<u64> = (0..7).flat_map(|_| h.into_iter().chain(l)).collect();
+        let last = if x { h } else { l };
+        out.extend(last.into_iter().chain(last));
+        out
+    }
+
+    /// `batches` batches alternating X, Y (starting with X when `x_first`).
+    fn batches(n: usize, x_first: bool) -> Vec<u64> {
+        (0..n)
+            .flat_map(|i| batch((i % 2 == 0) == x_first))
+            .collect()
+    }
+
+    fn err_text<T: std::fmt::Debug>(r: Result<T, Error>) -> String {
+        r.unwrap_err().to_string()
+    }
+
+    #[test]
+    fn mser5_takes_the_argmin_of_its_statistic_even_where_two_cuts_nearly_tie() {
+        // Block sums 5, then 0, 4 alternating (ten blocks); block means z = 1, then 0,
+        // 0.8, ... 11 blocks, so the cut is d = 0 or d = 1 (ten must remain). By hand:
+        // d = 0: mean 5/11, sum z^2 = 1 + 5 * 0.64 = 4.2, squared deviations
+        // 4.2 - 11 (5/11)^2 = 21.2/11, MSER(0) = (21.2/11) / 11^2 = 21.2/1331 = 0.015928;
+        // d = 1: mean 0.4, deviations +-0.4, MSER(1) = 1.6 / 10^2 = 0.016. No cut
+        // (MSER(0) is below by 0.45%).
+        let tail: Vec<u64> = (0..10)
+            .flat_map(|i| {
+                if i % 2 == 0 {
+                    [0, 0, 0, 0, 0]
+                } else {
+                    [1, 1, 1, 1, 0]
+                }
+            })
+            .collect();
+        let mut hops = vec![1u64; 5];
+        hops.extend(&tail);
+        assert_eq!(mser5_cut(&HopSeries::from_hops("near tie", &hops)), Some(0));
+        // A first block of sum 6 (z = 1.2): mean 5.2/11, sum z^2 = 1.44 + 3.2 = 4.64,
+        // deviations 4.64 - 5.2^2 / 11 = 24/11, MSER(0) = 24/1331 = 0.01803 > 0.016: cut
+        // the first block.
+        let mut hops = vec![2u64, 1, 1, 1, 1];
+        hops.extend(&tail);
+        assert_eq!(mser5_cut(&HopSeries::from_hops("cut", &hops)), Some(1));
+    }
+
+    #[test]
+    fn a_cut_at_half_the_run_is_kept_and_one_block_later_the_run_is_left_out() {
+        // Rule-184 L = 10, N = 3 (module docs: "a d* in the second half of the run" is
+        // left out): 3200 steps at 1 hop, then 3200 steps at 3 (ten batches of 320, all
+        // exactly J = 3/10). MSER-5 is 0 exactly from d = 640 of k = 1280 blocks on and
+        // above 0 before: the cut is half the run, kept, and the run is certified.
+        let point = rule184();
+        let opts = SeriesOptions::default();
+        let mut hops = vec![1u64; 3200];
+        hops.extend([3u64; 3200]);
+        let run = HopSeries::from_hops("half", &hops);
+        let cert = certify_series(&point, &[run], &opts, 1e-6).unwrap();
+        assert_eq!(
+            cert.runs[0],
+            SeriesRun {
+                label: "half".into(),
+                steps: 6400,
+                cut: 3200,
+                unused: 0,
+                batches: 10,
+                cut_failed: false,
+            }
+        );
+        assert_eq!(cert.batch_steps, 320);
+        assert_eq!(cert.verdict(), Verdict::Certified, "{}", cert.summary());
+        cert.assert_certified();
+        // One block more at 1 hop: d = 641 of 1281 blocks, past the half: left out.
+        let mut hops = vec![1u64; 3205];
+        hops.extend([3u64; 3200]);
+        let run = HopSeries::from_hops("late", &hops);
+        let cert = certify_series(&point, &[run], &opts, 1e-6).unwrap();
+        assert!(cert.runs[0].cut_failed, "{:?}", cert.runs);
+        assert_eq!((cert.runs[0].cut, cert.runs[0].batches), (6405, 0));
+        assert_eq!(cert.verdict(), Verdict::Inconclusive);
+        assert!(
+            cert.summary()
+                .contains("run late: the MSER-5 truncation point (3205 of 6405 steps) lies in the second half"),
+            "{}",
+            cert.summary()
+        );
+    }
+
+    #[test]
+    fn the_batches_the_drop_and_the_effective_sample_size_are_as_documented() {
+        // Parallel L = 4, N = 2: run "a" is one block of 1s, ten batches X Y X Y ...
+        // and two steps; run "b" ten batches Y X Y X ... (MSER-5 cuts neither: by exact
+        // rational arithmetic over all cuts, the smallest statistic is at d = 0 in both).
+        // Run a: 161 whole blocks, 10 batches of 16 blocks; the block that fills no batch
+        // is dropped next to the cut (the first), with the partial block of 2 steps: 7
+        // unused steps.
+        let point = parallel4();
+        let mut a = vec![1u64; 5];
+        a.extend(batches(10, true));
+        a.extend([1, 1]);
+        let b = batches(10, false);
+        let runs = [HopSeries::from_hops("a", &a), HopSeries::from_hops("b", &b)];
+        let cert = certify_series(&point, &runs, &SeriesOptions::default(), 1e-6).unwrap();
+        assert_eq!(cert.batch_steps, 80);
+        assert_eq!(
+            cert.runs,
+            [
+                SeriesRun {
+                    label: "a".into(),
+                    steps: 807,
+                    cut: 0,
+                    unused: 7,
+                    batches: 10,
+                    cut_failed: false
+                },
+                SeriesRun {
+                    label: "b".into(),
+                    steps: 800,
+                    cut: 0,
+                    unused: 0,
+                    batches: 10,
+                    cut_failed: false
+                }
+            ]
+        );
+        assert_eq!((cert.batches, cert.counted_steps), (20, 1600));
+        // The 20 batch flows are 9/32 and 7/32, ten each: mean 1/4 exactly.
+        let r = &cert.certificate.results[0];
+        assert_eq!((r.replicas, r.estimate), (20, 0.25));
+        // Effective sample size n gamma_0 / (b s_b^2), by hand: every counted step is 0
+        // or 2 and each run's mean is 1, so the pooled per-step variance (n - 2 degrees
+        // of freedom for two runs) is gamma_0 = 1600 / 1598 = 800/799; the batch means
+        // are 9/8 and 7/8 hops per step, ten each, s_b^2 = 20 (1/8)^2 / 19 = 5/304; ESS
+        // = 1600 (800/799) / (80 * 5/304) = 972800/799 = 1217.52.
+        let ess = 972_800.0 / 799.0;
+        assert!(
+            (cert.effective_sample_size - ess).abs() <= 1e-12 * ess,
+            "{}",
+            cert.effective_sample_size
+        );
+        assert!(
+            cert.summary().contains(
+                "run a: cut 0 of 807 steps, 10 batches; run b: cut 0 of 800 steps, 10 batches; batch means of 80 steps (>= 10 L^1.5 = 80): 20 batches, 1600 counted steps, effective sample size 1.2175e3 steps"
+            ),
+            "{}",
+            cert.summary()
+        );
+        // Run a alone: one run, gamma_0 = 800/799 (n - 1), s_b^2 = 10 (1/8)^2 / 9 =
+        // 5/288, ESS = 800 (800/799) / (80 * 5/288) = 460800/799 = 576.72.
+        let cert = certify_series(&point, &runs[..1], &SeriesOptions::default(), 1e-6).unwrap();
+        let ess = 460_800.0 / 799.0;
+        assert!(
+            (cert.effective_sample_size - ess).abs() <= 1e-12 * ess,
+            "{}",
+            cert.effective_sample_size
+        );
+        // Identical batches: no batch variance, no effective sample size.
+        let cert = certify_series(
+            &point,
+            &[HopSeries::from_hops("c", &batch(true).repeat(10))],
+            &SeriesOptions::default(),
+            1e-6,
+        )
+        .unwrap();
+        assert!(cert.effective_sample_size.is_nan());
+    }
+
+    #[test]
+    fn fewer_than_ten_batches_give_an_inconclusive_certificate_with_the_measured_mean() {
+        // Rule-184 L = 10, N = 3, every step 2 hops (a broken simulator): 1600 steps are
+        // 5 batches of 320. J = 3/10; the estimate 2 / 10 = 0.2, relative error
+        // (0.2 - 0.3) / 0.3 = -1/3; velocities J L / N = 1 and 2/3 (DESIGN.md 2.1: v = J / rho).
+        let point = rule184();
+        let cert = certify_series(
+            &point,
+            &[HopSeries::from_hops("0", &[2; 1600])],
+            &SeriesOptions::default(),
+            1e-6,
+        )
+        .unwrap();
+        assert_eq!(cert.verdict(), Verdict::Inconclusive);
+        assert!(cert.check().is_err());
+        let r = &cert.certificate.results[0];
+        assert_eq!(r.label, format!("{} series", point.label()));
+        assert_eq!(r.method, Method::ExactEquality);
+        assert_eq!((r.replicas, r.target, r.estimate), (5, 0.3, 0.2));
+        assert!(
+            (r.relative_error + 1.0 / 3.0).abs() < 1e-15,
+            "{}",
+            r.relative_error
+        );
+        assert!((r.velocity.exact - 1.0).abs() < 1e-15, "{:?}", r.velocity);
+        assert!(
+            (r.velocity.estimate - 2.0 / 3.0).abs() < 1e-15,
+            "{:?}",
+            r.velocity
+        );
+        assert_eq!((r.replicas_needed, r.steps_needed), (Some(10), Some(3200)));
+        assert!(
+            r.notes[0].contains("5 batches of 320 steps after the cuts, fewer than the 10"),
+            "{:?}",
+            r.notes
+        );
+        // A random rule is t-tested: five batches X Y X Y X of parallel L = 4, mean flow
+        // (3 * 9/32 + 2 * 7/32) / 5 = 41/160.
+        let cert = certify_series(
+            &parallel4(),
+            &[HopSeries::from_hops("0", &batches(5, true))],
+            &SeriesOptions::default(),
+            1e-6,
+        )
+        .unwrap();
+        let r = &cert.certificate.results[0];
+        assert_eq!((r.method, r.replicas), (Method::StudentT, 5));
+        assert!((r.estimate - 41.0 / 160.0).abs() < 1e-15, "{}", r.estimate);
+        // No batch at all: no estimate.
+        let cert = certify_series(
+            &point,
+            &[HopSeries::from_hops("0", &[3; 100])],
+            &SeriesOptions::default(),
+            1e-6,
+        )
+        .unwrap();
+        assert!(cert.certificate.results[0].estimate.is_nan());
+    }
+
+    #[test]
+    fn a_broken_run_fails_assert_certified() {
+        // Rule-184 L = 10, N = 3 at 2 hops every step for ten batches: the flow 0.2 is not
+        // J = 3/10, rejected by exact equality; `assert_certified` (the cargo-test
+        // helper) must panic with the rejection.
+        let point = rule184();
+        let cert = certify_series(
+            &point,
+            &[HopSeries::from_hops("0", &[2; 3200])],
+            &SeriesOptions::default(),
+            1e-6,
+        )
+        .unwrap();
+        assert_eq!(cert.verdict(), Verdict::Rejected, "{}", cert.summary());
+        let panic = std::panic::catch_unwind(|| cert.assert_certified()).unwrap_err();
+        let text = panic.downcast_ref::<String>().unwrap();
+        assert!(text.contains("series"), "{text}");
+    }
+
+    #[test]
+    fn bad_options_and_runs_are_refused_naming_the_value() {
+        let point = rule184();
+        let run = [HopSeries::from_hops("0", &[3; 3200])];
+        let opts = SeriesOptions::default();
+        for alpha in [0.0, 1.0, -0.5, 1.5, f64::NAN] {
+            let e = err_text(certify_series(&point, &run, &opts, alpha));
+            assert!(
+                e.contains(&format!("alpha = {alpha} is outside (0, 1)")),
+                "{e}"
+            );
+        }
+        for max_bias in [0.0, -0.01, f64::INFINITY, f64::NAN] {
+            let o = SeriesOptions { max_bias, ..opts };
+            let e = err_text(certify_series(&point, &run, &o, 1e-6));
+            assert!(
+                e.contains(&format!("max_bias = {max_bias} is outside (0, inf)")),
+                "{e}"
+            );
+        }
+        // Batches of at least 10 L^1.5 = 316.2, rounded up to 320; a longer one rounded
+        // up to a multiple of 5.
+        let e = err_text(certify_series(
+            &point,
+            &run,
+            &SeriesOptions {
+                batch_steps: Some(319),
+                ..opts
+            },
+            1e-6,
+        ));
+        assert!(
+            e.contains("batch steps = 319 is outside [10 L^1.5 = 320, inf)"),
+            "{e}"
+        );
+        for (asked, used) in [(320, 320), (321, 325), (325, 325), (1000, 1000)] {
+            let o = SeriesOptions {
+                batch_steps: Some(asked),
+                ..opts
+            };
+            assert_eq!(
+                certify_series(&point, &run, &o, 1e-6).unwrap().batch_steps,
+                used
+            );
+        }
+        let e = err_text(certify_series(
+            &point,
+            &[run[0].clone(), HopSeries::new("empty")],
+            &opts,
+            1e-6,
+        ));
+        assert!(e.contains("run empty: no steps"), "{e}");
     }
 }
