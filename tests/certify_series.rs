@@ -173,6 +173,23 @@ fn a_too_short_run_is_inconclusive() {
         "{}",
         cert.summary()
     );
+    // The advice is in batches of this run: the replica checkpoint's advice ("replicas
+    // of the same length") is replaced, the other notes (the variance test's) kept.
+    let notes = &cert.certificate.results[0].notes;
+    let advice: Vec<&String> = notes
+        .iter()
+        .filter(|n| n.starts_with("inconclusive:"))
+        .collect();
+    assert_eq!(advice.len(), 1, "{notes:?}");
+    assert!(
+        advice[0].contains("at the measured batch variance about"),
+        "{notes:?}"
+    );
+    assert!(!cert.summary().contains("replicas of the same length"));
+    assert!(
+        notes.iter().any(|n| n.starts_with("variance test")),
+        "{notes:?}"
+    );
 }
 
 #[test]

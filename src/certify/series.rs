@@ -25,7 +25,9 @@
 //!    skipped with a note). Fewer than [`MIN_REPLICAS`] = 10 batches in all is
 //!    inconclusive, with the steps that would do.
 //! 3. **Effective sample size** `n gamma_0 / (b s_b^2)`: the `n` counted steps times the
-//!    per-step variance of the hop count over the batch-means estimate of its
+//!    per-step variance of the hop count `gamma_0` (pooled within the runs that have
+//!    counted steps, each spending one degree of freedom on its own mean) over the
+//!    batch-means estimate of its
 //!    asymptotic variance rate (`b` times the sample variance of the batch means of hops
 //!    per step): the number of independent steps the run is worth.
 //!
@@ -187,7 +189,8 @@ pub struct SeriesCertificate {
     /// The counted steps (in batches) of all runs.
     pub counted_steps: u64,
     /// The effective sample size in steps, `n gamma_0 / (b s_b^2)` (NaN with fewer than
-    /// two batches or zero batch variance).
+    /// two batches, zero batch variance, or zero per-step variance `gamma_0`: every
+    /// counted run constant).
     pub effective_sample_size: f64,
     /// One entry per run, in input order.
     pub runs: Vec<SeriesRun>,
@@ -298,6 +301,8 @@ pub fn certify_series(
     let mut summaries = Vec::with_capacity(runs.len());
     // Pooled within-run per-step moments of the counted steps.
     let (mut n_steps, mut within_ss) = (0u64, 0.0f64);
+    // The runs with counted steps: each spends one degree of freedom on its own mean.
+    let mut counted_runs = 0u64;
     let mut notes = Vec::new();
     for run in runs {
         let k = run.blocks.len();
@@ -326,6 +331,7 @@ pub fn certify_series(
             let s = u128::from(sum);
             within_ss += (c * sq - s * s) as f64 / counted as f64;
             n_steps += counted;
+            counted_runs += 1;
         }
         if let (true, Some(d_star)) = (cut_failed, cut) {
             // MSER-5's own point d*, not `d` (which is the whole run once it is left out).
@@ -383,7 +389,7 @@ pub fn certify_series(
             .sum::<f64>()
             / (nb - 1.0)
             / (b as f64 * b as f64);
-        let gamma0 = within_ss / (n_steps as f64 - runs.len() as f64).max(1.0);
+        let gamma0 = within_ss / (n_steps as f64 - counted_runs as f64).max(1.0);
         if batches >= 2 && s2_batch > 0.0 && gamma0 > 0.0 {
             n_steps as f64 * gamma0 / (b as f64 * s2_batch)
         } else {
@@ -477,7 +483,8 @@ fn too_few_batches(
         relative_error: if target != 0.0 {
             (estimate - target) / target.abs()
         } else {
-            estimate - target
+            // The absolute error `estimate - 0` (as certify_checkpoints does).
+            estimate
         },
         t: f64::NAN,
         p_value: f64::NAN,
@@ -763,17 +770,20 @@ mod tests {
         assert_eq!(cert.batch_steps, 320);
         assert_eq!(cert.verdict(), Verdict::Certified, "{}", cert.summary());
         cert.assert_certified();
-        // One block more at 1 hop: d = 641 of 1281 blocks, past the half: left out.
+        // One block more at 1 hop (and a last partial block of 2 steps): d = 641 of 1281
+        // blocks, past the half: left out, every step of it cut (`SeriesRun::cut`), none
+        // unused (so steps = cut + unused + batches b for every run).
         let mut hops = vec![1u64; 3205];
-        hops.extend([3u64; 3200]);
+        hops.extend([3u64; 3202]);
         let run = HopSeries::from_hops("late", &hops);
         let cert = certify_series(&point, &[run], &opts, 1e-6).unwrap();
         assert!(cert.runs[0].cut_failed, "{:?}", cert.runs);
-        assert_eq!((cert.runs[0].cut, cert.runs[0].batches), (6405, 0));
+        let r = &cert.runs[0];
+        assert_eq!((r.steps, r.cut, r.unused, r.batches), (6407, 6407, 0, 0));
         assert_eq!(cert.verdict(), Verdict::Inconclusive);
         assert!(
             cert.summary()
-                .contains("run late: the MSER-5 truncation point (3205 of 6405 steps) lies in the second half"),
+                .contains("run late: the MSER-5 truncation point (3205 of 6407 steps) lies in the second half"),
             "{}",
             cert.summary()
         );
@@ -844,6 +854,42 @@ mod tests {
         let ess = 460_800.0 / 799.0;
         assert!(
             (cert.effective_sample_size - ess).abs() <= 1e-12 * ess,
+            "{}",
+            cert.effective_sample_size
+        );
+        // A second run too short for MSER-5 (42 steps) is left out: it counts no step
+        // and spends no degree of freedom, so the size is run a's alone.
+        let short = HopSeries::from_hops("short", &[1; 42]);
+        let cert = certify_series(
+            &point,
+            &[runs[0].clone(), short],
+            &SeriesOptions::default(),
+            1e-6,
+        )
+        .unwrap();
+        assert_eq!((cert.batches, cert.counted_steps), (10, 800));
+        let s = &cert.runs[1];
+        assert_eq!((s.cut, s.unused, s.batches, s.cut_failed), (42, 0, 0, true));
+        assert!(
+            (cert.effective_sample_size - ess).abs() <= 1e-12 * ess,
+            "{}",
+            cert.effective_sample_size
+        );
+        // Two constant runs at different levels (1 and 2 hops every step): the batch
+        // means vary but no step varies within its run, gamma_0 = 0: no size.
+        let cert = certify_series(
+            &point,
+            &[
+                HopSeries::from_hops("ones", &[1; 800]),
+                HopSeries::from_hops("twos", &[2; 800]),
+            ],
+            &SeriesOptions::default(),
+            1e-6,
+        )
+        .unwrap();
+        assert_eq!(cert.batches, 20);
+        assert!(
+            cert.effective_sample_size.is_nan(),
             "{}",
             cert.effective_sample_size
         );
@@ -941,20 +987,25 @@ mod tests {
         let point = rule184();
         let run = [HopSeries::from_hops("0", &[3; 3200])];
         let opts = SeriesOptions::default();
-        for alpha in [0.0, 1.0, -0.5, 1.5, f64::NAN] {
-            let e = err_text(certify_series(&point, &run, &opts, alpha));
-            assert!(
-                e.contains(&format!("alpha = {alpha} is outside (0, 1)")),
-                "{e}"
-            );
-        }
-        for max_bias in [0.0, -0.01, f64::INFINITY, f64::NAN] {
-            let o = SeriesOptions { max_bias, ..opts };
-            let e = err_text(certify_series(&point, &run, &o, 1e-6));
-            assert!(
-                e.contains(&format!("max_bias = {max_bias} is outside (0, inf)")),
-                "{e}"
-            );
+        // Ten batches (which reach the replica test) and three (which do not): refused
+        // either way, before anything is computed.
+        let short = [HopSeries::from_hops("0", &[3; 960])];
+        for runs in [&run, &short] {
+            for alpha in [0.0, 1.0, -0.5, 1.5, f64::NAN] {
+                let e = err_text(certify_series(&point, runs, &opts, alpha));
+                assert!(
+                    e.contains(&format!("alpha = {alpha} is outside (0, 1)")),
+                    "{e}"
+                );
+            }
+            for max_bias in [0.0, -0.01, f64::INFINITY, f64::NAN] {
+                let o = SeriesOptions { max_bias, ..opts };
+                let e = err_text(certify_series(&point, runs, &o, 1e-6));
+                assert!(
+                    e.contains(&format!("max_bias = {max_bias} is outside (0, inf)")),
+                    "{e}"
+                );
+            }
         }
         // Batches of at least 10 L^1.5 = 316.2, rounded up to 320; a longer one rounded
         // up to a multiple of 5.
