@@ -385,9 +385,17 @@ impl TwoSampleCertificate {
 fn mean_var(x: &[f64]) -> (f64, f64) {
     let n = x.len() as f64;
     let m = x.iter().sum::<f64>() / n;
+    // `d * d` rather than `(v - m) * (v - m)`: replacing one factor by `v + m` gives
+    // sum(v^2 - m^2) = sum((v - m)^2) for the mean m, an equivalent mutant.
     (
         m,
-        x.iter().map(|v| (v - m) * (v - m)).sum::<f64>() / (n - 1.0),
+        x.iter()
+            .map(|v| {
+                let d = v - m;
+                d * d
+            })
+            .sum::<f64>()
+            / (n - 1.0),
     )
 }
 
@@ -527,4 +535,381 @@ pub fn certify_two_sample<S: NaschSimulator>(
         samples.push((point.label(), a, b));
     }
     welch(&samples, alpha, budget.max_bias)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::certify::Velocity;
+
+    fn rule(vmax: u64, p_brake: &str) -> NaschExact {
+        NaschExact::parse(vmax, p_brake, None).unwrap()
+    }
+
+    fn err_text<T: std::fmt::Debug>(r: Result<T, Error>) -> String {
+        r.unwrap_err().to_string()
+    }
+
+    /// Flows in thousandths: a candidate sample with 6 times the reference's variance
+    /// and nearly its mean.
+    fn a() -> Vec<f64> {
+        [301, 305, 298, 310, 303, 299, 307, 302, 296, 304]
+            .map(|k| k as f64 / 1000.0)
+            .to_vec()
+    }
+    fn b() -> Vec<f64> {
+        [300, 301, 299, 302, 298, 300, 303, 297, 301, 300, 299, 302]
+            .map(|k| k as f64 / 1000.0)
+            .to_vec()
+    }
+
+    fn close(x: f64, y: f64, rel: f64) -> bool {
+        (x - y).abs() <= rel * y.abs()
+    }
+
+    #[test]
+    fn welch_gives_the_two_sample_statistics_and_decides_by_holm() {
+        // References: mpmath 1.3.0 at 40 digits (the decimal flows exactly): means, sample
+        // variances, se = sqrt(va/na + vb/nb), Welch-Satterthwaite df, t, the two-sided
+        // p = I_{df/(df+t^2)}(df/2, 1/2) (regularized incomplete beta); Brown-Forsythe:
+        // the pooled two-sample t on |x - median| with na + nb - 2 = 20 df; the
+        // detectable bias delta se / |mean_b|, delta solving the noncentral-t power
+        // E_U[Phi(delta - c U) + Phi(-delta - c U)] = 0.9 (quadrature of U's density,
+        // c the two-sided t quantile at alpha / 6: three points, six tests).
+        // Dyadic constants: their sums and means are exact, the sample variance 0.
+        let c = vec![0.25; 10];
+        let d = vec![0.375; 10];
+        let samples = vec![
+            ("ab".to_string(), a(), b()),
+            ("cc".to_string(), c.clone(), c.clone()),
+            ("cd".to_string(), c, d),
+        ];
+        let cert = welch(&samples, 0.01, 0.05).unwrap();
+        let r = &cert.results[0];
+        assert_eq!(r.replicas, (10, 12));
+        assert!(
+            close(r.means.0, 0.3025, 1e-14) && close(r.means.1, 0.300_166_666_666_666_67, 1e-14)
+        );
+        assert!(
+            close(r.std_error, 0.001_435_481_125_130_546_8, 1e-12),
+            "{}",
+            r.std_error
+        );
+        assert!(close(r.df, 11.533_940_220_643_453, 1e-12), "{}", r.df);
+        assert!(close(r.t, 1.625_471_274_044_883_9, 1e-12), "{}", r.t);
+        assert!(
+            close(r.p_value, 0.131_053_042_977_020_65, 1e-9),
+            "{}",
+            r.p_value
+        );
+        assert!(
+            close(r.variance_ratio, 5.899_339_933_993_399, 1e-12),
+            "{}",
+            r.variance_ratio
+        );
+        assert!(
+            close(r.scale_p_value, 0.020_199_265_277_645_644, 1e-9),
+            "{}",
+            r.scale_p_value
+        );
+        // The noncentral-t solver's documented accuracy is 1e-9 relative in delta.
+        assert!(
+            close(r.detectable_relative_bias, 0.027_111_762_455_151_817, 1e-7),
+            "{}",
+            r.detectable_relative_bias
+        );
+        // Holm over the six p-values [0.131, 0.0202, 1, 1, 0, 1], smallest first: 0 at
+        // alpha/6 (rejects), 0.0202 at alpha/5 = 0.002 (stops); then 0.131 at alpha/4, the
+        // three 1s (in order) at alpha/3, alpha/2, alpha.
+        assert_eq!((r.threshold, r.scale_threshold), (0.01 / 4.0, 0.01 / 5.0));
+        assert_eq!(r.verdict, Verdict::Certified, "{}", cert.summary());
+        // Two equal constant samples: no spread, certified (the deterministic rule).
+        let r = &cert.results[1];
+        assert_eq!(
+            (
+                r.std_error,
+                r.t,
+                r.df,
+                r.p_value,
+                r.detectable_relative_bias,
+                r.variance_ratio,
+                r.scale_p_value
+            ),
+            (0.0, 0.0, 18.0, 1.0, 0.0, 1.0, 1.0)
+        );
+        assert_eq!((r.threshold, r.scale_threshold), (0.01 / 3.0, 0.01 / 2.0));
+        assert_eq!(r.verdict, Verdict::Certified);
+        // Two constant samples that differ: rejected whatever alpha.
+        let r = &cert.results[2];
+        assert_eq!(
+            (r.p_value, r.threshold, r.scale_threshold),
+            (0.0, 0.01 / 6.0, 0.01)
+        );
+        assert_eq!(r.verdict, Verdict::Rejected);
+        assert_eq!(cert.verdict(), Verdict::Rejected);
+        assert!(!cert.certified());
+        let s = cert.summary();
+        assert!(
+            s.starts_with("two-sample (Welch) at alpha = 1e-2; reference lattice"),
+            "{s}"
+        );
+        assert!(s.contains("ab: certified (candidate 3.025000e-1, reference 3.001667e-1, t = 1.625, df = 11.5, p = 1.311e-1, detectable bias 2.71e-2 (max_bias 5e-2); variance ratio 5.899, Brown-Forsythe p = 2.020e-2)"), "{s}");
+        assert!(s.contains("cd: rejected"), "{s}");
+        // A max_bias below the detectable 2.7%: inconclusive. At alpha = 0.2 Holm goes
+        // on to 0.0202 <= 0.2/5 = 0.04 and rejects "ab" by its spread (the means agree,
+        // p = 0.131 > 0.2/4).
+        let cert = welch(&samples[..2], 0.01, 0.02).unwrap();
+        assert_eq!(cert.results[0].verdict, Verdict::Inconclusive);
+        assert_eq!(cert.verdict(), Verdict::Inconclusive);
+        let cert = welch(&samples, 0.2, 0.05).unwrap();
+        let r = &cert.results[0];
+        assert!(r.scale_p_value <= r.scale_threshold && r.p_value > r.threshold);
+        assert_eq!(r.verdict, Verdict::Rejected);
+        // Only the candidate varies: the Welch-Satterthwaite df is na - 1 = 9 and the
+        // variance ratio infinite.
+        let cert = welch(&[("ac".to_string(), a(), vec![0.25; 10])], 0.01, 0.05).unwrap();
+        let r = &cert.results[0];
+        assert!(
+            close(r.df, 9.0, 1e-12) && r.variance_ratio == f64::INFINITY,
+            "{r:?}"
+        );
+        // mpmath: se = sqrt(va / 10) = 1.3437096247164249e-3, t = 0.0525 / se = 39.07094.
+        assert!(
+            close(r.std_error, 1.343_709_624_716_425e-3, 1e-12),
+            "{}",
+            r.std_error
+        );
+        assert!(close(r.t, 39.070_941_395_600_664, 1e-12), "{}", r.t);
+        // No points: nothing rejected.
+        assert_eq!(
+            welch(&[], 0.01, 0.05).unwrap().verdict(),
+            Verdict::Certified
+        );
+    }
+
+    #[test]
+    fn welch_refuses_small_samples_non_finite_flows_and_bad_levels() {
+        let short = vec![0.3; 9];
+        let e = err_text(welch(&[("p".into(), short.clone(), b())], 0.01, 0.01));
+        assert!(
+            e.contains("p: 9 and 12 replicas given, at least 10 each needed"),
+            "{e}"
+        );
+        let e = err_text(welch(&[("p".into(), a(), short)], 0.01, 0.01));
+        assert!(e.contains("p: 10 and 9 replicas given"), "{e}");
+        let mut nan = b();
+        nan[11] = f64::NAN;
+        let e = err_text(welch(&[("p".into(), a(), nan)], 0.01, 0.01));
+        assert!(e.contains("p: replica flow NaN is not finite"), "{e}");
+        for alpha in [0.0, 1.0, -1.0, f64::NAN] {
+            let e = err_text(welch(&[("p".into(), a(), b())], alpha, 0.01));
+            assert!(
+                e.contains(&format!("alpha = {alpha} is outside (0, 1)")),
+                "{e}"
+            );
+        }
+        for max_bias in [0.0, -0.1, f64::INFINITY, f64::NAN] {
+            let e = err_text(welch(&[("p".into(), a(), b())], 0.01, max_bias));
+            assert!(
+                e.contains(&format!("max_bias = {max_bias} is outside (0, inf)")),
+                "{e}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_point_has_its_label_exact_flow_range_and_variance_reference() {
+        // vmax = 5, p_brake = 0: every car at min(vmax, gap), J = min(vmax N, L - N) / L
+        // (DESIGN.md 2.9): L = 10, N = 3 gives min(15, 7) / 10 = 7/10 (gap-limited);
+        // L = 100, N = 10 gives min(50, 90) / 100 = 1/2 (free flow); L = 1000 is far
+        // beyond the exact chain.
+        let det = rule(5, "0");
+        let p = NaschPoint::new(det.clone(), 10, 3).unwrap();
+        assert_eq!(p.label(), "nasch vmax=5 p_brake=0 L=10 N=3");
+        assert_eq!(p.exact_flow().unwrap(), Rational::from((7, 10)));
+        assert_eq!(p.range(), (0.0, 0.7));
+        let free = NaschPoint::new(det.clone(), 100, 10).unwrap();
+        assert_eq!(free.exact_flow().unwrap(), Rational::from((1, 2)));
+        assert_eq!(free.range(), (0.0, 0.5));
+        assert_eq!(
+            NaschPoint::new(det, 1000, 300)
+                .unwrap()
+                .exact_flow()
+                .unwrap(),
+            Rational::from((7, 10))
+        );
+        let c = p.checkpoint(vec![0.7; 3]).unwrap();
+        assert_eq!(
+            (c.method, c.target, c.range),
+            (Method::ExactEquality, 0.7, (0.0, 0.7))
+        );
+        assert!(
+            matches!(p.hop_variance(100).unwrap(), VarianceReference::Skipped(s) if s == "deterministic rule")
+        );
+        // vmax = 1 is the parallel rule at p = 1 - p_brake (DESIGN.md 2.9): the exact
+        // chain's flow equals the parallel ring's exact flow from the ring solver
+        // (src/ring/), L = 9, N = 4, p = 3/4.
+        let one = NaschPoint::new(rule(1, "1/4"), 9, 4).unwrap();
+        let parallel =
+            crate::certify::RingPoint::new(crate::RingRule::Parallel, 9, 4, (3, 4)).unwrap();
+        let j = one.exact_flow().unwrap();
+        assert_eq!(nearest_f64(&j), parallel.exact_flow().unwrap());
+        let c = one.checkpoint(vec![0.3; 10]).unwrap();
+        assert_eq!((c.method, c.target), (Method::StudentT, nearest_f64(&j)));
+        // Range: at most min(vmax N, L - N) = 4 of 9 cells a step... min(4, 5) / 9.
+        assert_eq!(one.range(), (0.0, 4.0 / 9.0));
+        // Beyond the exact chain (L > 32) a random rule has no exact flow nor variance.
+        let big = NaschPoint::new(rule(2, "1/4"), 33, 5).unwrap();
+        let e = err_text(big.exact_flow());
+        assert!(
+            e.contains("nasch vmax=2 p_brake=0.25 L=33 N=5: no exact flow for L > 32"),
+            "{e}"
+        );
+        assert!(
+            matches!(big.hop_variance(100).unwrap(), VarianceReference::Skipped(s) if s.contains("L > 32"))
+        );
+        // Nothing moves at N = 0 or N = L; N > L is no ring.
+        for n in [0, 10] {
+            let e = err_text(NaschPoint::new(rule(2, "1/4"), 10, n));
+            assert!(
+                e.contains(&format!("N = {n} on L = 10: nothing moves")),
+                "{e}"
+            );
+        }
+        assert!(err_text(NaschPoint::new(rule(2, "1/4"), 10, 11)).contains("11"));
+    }
+
+    #[test]
+    fn replica_flows_seed_each_replica_and_divide_its_hops_by_l_t() {
+        // A simulator that records what it is asked and returns index + 1 hops.
+        let point = NaschPoint::new(rule(2, "1/4"), 10, 3).unwrap();
+        let mut asked = Vec::new();
+        let mut sim = |r: &NaschReplica<'_>| {
+            asked.push((r.index, r.seed, r.burn_in, r.steps, r.rule));
+            r.index as u64 + 1
+        };
+        let budget = Budget {
+            replicas: 4,
+            steps: 300,
+            burn_in: None,
+            max_bias: 0.01,
+        };
+        let flows = replica_flows(&mut sim, &point, &budget, 77).unwrap();
+        // hops / (L T) = (i + 1) / 3000, rounded once.
+        assert_eq!(
+            flows,
+            [1.0 / 3000.0, 2.0 / 3000.0, 3.0 / 3000.0, 4.0 / 3000.0]
+        );
+        // The default burn-in of L = 10: ceil(10^1.5) + 10 L = 32 + 100 = 132.
+        let rule_f64 = point.rule.to_f64();
+        let expected: Vec<_> = (0..4)
+            .map(|i| (i, replica_seed(77, i as u64), 132, 300, rule_f64))
+            .collect();
+        assert_eq!(asked, expected);
+        let budget = Budget {
+            burn_in: Some(7),
+            ..budget
+        };
+        let mut burn = Vec::new();
+        replica_flows(
+            &mut |r: &NaschReplica<'_>| {
+                burn.push(r.burn_in);
+                0
+            },
+            &point,
+            &budget,
+            77,
+        )
+        .unwrap();
+        assert_eq!(burn, [7; 4]);
+        let e = err_text(replica_flows(
+            &mut sim_zero(),
+            &point,
+            &Budget { steps: 0, ..budget },
+            1,
+        ));
+        assert!(e.contains("steps = 0 is outside [1, inf)"), "{e}");
+        // The reference lattice refuses a replica it cannot run, with its reason.
+        let jammed = NaschPoint {
+            n: 11,
+            ..point.clone()
+        };
+        let e = err_text(replica_flows(&mut NaschReference, &jammed, &budget, 1));
+        assert!(e.contains("11"), "{e}");
+    }
+
+    fn sim_zero() -> impl FnMut(&NaschReplica<'_>) -> u64 {
+        |_| 0
+    }
+
+    #[test]
+    fn one_hop_off_in_every_replica_is_rejected_by_the_deterministic_rule() {
+        // vmax = 5, p_brake = 0, L = 10, N = 3: J = 7/10, so T = 100 counted steps make
+        // exactly 700 hops (after the transient). A simulator one hop short in every
+        // replica (699) is within the physical range but not within half a hop
+        // (1 / (2 L T) = 5e-4) of J: rejected; 700 certified.
+        let point = NaschPoint::new(rule(5, "0"), 10, 3).unwrap();
+        let budget = Budget {
+            replicas: 3,
+            steps: 100,
+            burn_in: Some(50),
+            max_bias: 0.01,
+        };
+        let cert = certify(
+            &mut |_: &NaschReplica<'_>| 700u64,
+            &[point.clone()],
+            &budget,
+            1,
+            1e-6,
+        )
+        .unwrap();
+        cert.assert_certified();
+        let r = &cert.results[0];
+        assert!((r.estimate - 0.7).abs() < 1e-15, "{}", r.estimate);
+        assert_eq!((r.method, r.target), (Method::ExactEquality, 0.7));
+        // Velocity J L / N = 7/3 (DESIGN.md 2.1: v = J / rho).
+        assert!(matches!(r.velocity, Velocity { exact, .. } if (exact - 7.0 / 3.0).abs() < 1e-15));
+        let cert = certify(
+            &mut |_: &NaschReplica<'_>| 699u64,
+            &[point.clone()],
+            &budget,
+            1,
+            1e-6,
+        )
+        .unwrap();
+        assert_eq!(cert.verdict(), Verdict::Rejected, "{}", cert.summary());
+        // One hop above the physical bound: rejected (not an error).
+        let cert = certify(
+            &mut |_: &NaschReplica<'_>| 701u64,
+            &[point],
+            &budget,
+            1,
+            1e-6,
+        )
+        .unwrap();
+        assert_eq!(cert.verdict(), Verdict::Rejected, "{}", cert.summary());
+    }
+
+    #[test]
+    fn the_small_ring_certificate_carries_the_budget_and_the_exact_variance() {
+        // vmax = 2, p_brake = 1/4, L = 8, N = 3 (exact chain): the checkpoint is judged
+        // with the budget's max_bias, T and the exact variance of a T-step replica.
+        let point = NaschPoint::new(rule(2, "1/4"), 8, 3).unwrap();
+        let budget = Budget {
+            replicas: 16,
+            steps: 2000,
+            burn_in: None,
+            max_bias: 0.5,
+        };
+        let cert = certify(&mut NaschReference, &[point.clone()], &budget, 3, 1e-6).unwrap();
+        let r = &cert.results[0];
+        assert_eq!(r.max_bias, 0.5);
+        let v = r.variance_test.as_ref().expect("exact variance at L = 8");
+        assert!(
+            v.source.contains("exact NaSch chain, T = 2000"),
+            "{}",
+            v.source
+        );
+        assert_eq!(cert.verdict(), Verdict::Certified, "{}", cert.summary());
+    }
 }
