@@ -588,17 +588,17 @@ mod tests {
         let r = &cert.results[0];
         assert_eq!(r.replicas, (10, 12));
         assert!(
-            close(r.means.0, 0.3025, 1e-14) && close(r.means.1, 0.300_166_666_666_666_67, 1e-14)
+            close(r.means.0, 0.3025, 1e-14) && close(r.means.1, 0.300_166_666_666_666_7, 1e-14)
         );
         assert!(
-            close(r.std_error, 0.001_435_481_125_130_546_8, 1e-12),
+            close(r.std_error, 1.435_481_125_130_546_7e-3, 1e-12),
             "{}",
             r.std_error
         );
         assert!(close(r.df, 11.533_940_220_643_453, 1e-12), "{}", r.df);
-        assert!(close(r.t, 1.625_471_274_044_883_9, 1e-12), "{}", r.t);
+        assert!(close(r.t, 1.625_471_274_044_884, 1e-12), "{}", r.t);
         assert!(
-            close(r.p_value, 0.131_053_042_977_020_65, 1e-9),
+            close(r.p_value, 0.131_053_042_977_020_64, 1e-9),
             "{}",
             r.p_value
         );
@@ -679,7 +679,9 @@ mod tests {
             "{}",
             r.std_error
         );
-        assert!(close(r.t, 39.070_941_395_600_664, 1e-12), "{}", r.t);
+        assert!(close(r.t, 39.070_941_395_600_66, 1e-12), "{}", r.t);
+        // The two equal constant samples alone: certified.
+        assert!(welch(&samples[1..2], 0.01, 0.05).unwrap().certified());
         // No points: nothing rejected.
         assert_eq!(
             welch(&[], 0.01, 0.05).unwrap().verdict(),
@@ -758,6 +760,30 @@ mod tests {
         assert_eq!((c.method, c.target), (Method::StudentT, nearest_f64(&j)));
         // Range: at most min(vmax N, L - N) = 4 of 9 cells a step... min(4, 5) / 9.
         assert_eq!(one.range(), (0.0, 4.0 / 9.0));
+        // The exact chain's largest ring, L = 32, with one car (vmax = 2, p_brake = 1/4):
+        // never blocked, its velocity after a step is 2 with 3/4 and 1 with 1/4 from any
+        // v >= 1 (v = 0 is left at once), so E v = 1/4 + 2 * 3/4 = 7/4 and J = E v / L =
+        // 7/128 (by hand).
+        let edge = NaschPoint::new(rule(2, "1/4"), 32, 1).unwrap();
+        assert_eq!(edge.exact_flow().unwrap(), Rational::from((7, 128)));
+        // Its hops are independent from step to step (the next velocity does not depend
+        // on the current one >= 1): 2 with 3/4, 1 with 1/4, variance 3/16 a step, so over
+        // T = 1000 steps Var S_T = 187.5 and Var J_r = 187.5 / (32 * 1000)^2 =
+        // 1.8310546875e-7; the fourth cumulant of a step is pq (1 - 6 pq) = -3/128, the
+        // excess kurtosis of the sum (-3/128) / (T (3/16)^2) = -2 / (3 T) (by hand).
+        let VarianceReference::Exact {
+            variance,
+            excess_kurtosis,
+            ..
+        } = edge.hop_variance(1000).unwrap()
+        else {
+            panic!("L = 32 is within the exact chain");
+        };
+        assert!(close(variance, 1.831_054_687_5e-7, 1e-9), "{variance}");
+        assert!(
+            close(excess_kurtosis, -2.0 / 3000.0, 1e-6),
+            "{excess_kurtosis}"
+        );
         // Beyond the exact chain (L > 32) a random rule has no exact flow nor variance.
         let big = NaschPoint::new(rule(2, "1/4"), 33, 5).unwrap();
         let e = err_text(big.exact_flow());
