@@ -883,7 +883,7 @@ mod tests {
         };
         let cert = certify(
             &mut |_: &NaschReplica<'_>| 700u64,
-            &[point.clone()],
+            std::slice::from_ref(&point),
             &budget,
             1,
             1e-6,
@@ -897,7 +897,7 @@ mod tests {
         assert!(matches!(r.velocity, Velocity { exact, .. } if (exact - 7.0 / 3.0).abs() < 1e-15));
         let cert = certify(
             &mut |_: &NaschReplica<'_>| 699u64,
-            &[point.clone()],
+            std::slice::from_ref(&point),
             &budget,
             1,
             1e-6,
@@ -927,7 +927,14 @@ mod tests {
             burn_in: None,
             max_bias: 0.5,
         };
-        let cert = certify(&mut NaschReference, &[point.clone()], &budget, 3, 1e-6).unwrap();
+        let cert = certify(
+            &mut NaschReference,
+            std::slice::from_ref(&point),
+            &budget,
+            3,
+            1e-6,
+        )
+        .unwrap();
         let r = &cert.results[0];
         assert_eq!(r.max_bias, 0.5);
         let v = r.variance_test.as_ref().expect("exact variance at L = 8");
