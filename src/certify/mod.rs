@@ -181,6 +181,20 @@ pub enum VarianceReference {
     Skipped(String),
 }
 
+/// `(variance of J_r, excess kurtosis, source)` of an exact reference, or a panic (the
+/// unit tests' reading of a checkpoint's reference).
+#[cfg(test)]
+pub(crate) fn exact_parts(v: VarianceReference) -> (f64, f64, String) {
+    match v {
+        VarianceReference::Exact {
+            variance,
+            excess_kurtosis,
+            source,
+        } => (variance, excess_kurtosis, source),
+        other => panic!("not an exact variance: {other:?}"),
+    }
+}
+
 /// The burn-in advice of a checkpoint: the rule's own relaxation estimate.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BurnInAdvice {

@@ -724,6 +724,7 @@ pub fn certify_open_replicas(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::certify::exact_parts as exact;
     use crate::certify::{Verdict, DEFAULT_MAX_BIAS};
 
     fn rates(a: (i64, i64), b: (i64, i64), p: (i64, i64)) -> OpenRates {
@@ -788,17 +789,6 @@ mod tests {
         };
         let (m2, m4) = (m(2), m(4));
         (m2, m4 - 3.0 * m2 * m2)
-    }
-
-    fn exact(v: VarianceReference) -> (f64, f64, String) {
-        match v {
-            VarianceReference::Exact {
-                variance,
-                excess_kurtosis,
-                source,
-            } => (variance, excess_kurtosis, source),
-            other => panic!("expected an exact reference: {other:?}"),
-        }
     }
 
     fn close(x: f64, want: f64, rel: f64) -> bool {

@@ -907,24 +907,13 @@ mod tests {
     //! dynamic programming (independent of `markov::additive_functional`), where a variance
     //! test is known, and the seeds and order of the replicas.
     use super::*;
+    use crate::certify::exact_parts as exact;
 
     /// The certification's family-wise level (DESIGN.md 4).
     const ALPHA: f64 = 1e-6;
 
     fn pt(rule: RingRule, l: u64, n: u64, p: (u64, u64)) -> RingPoint {
         RingPoint::new(rule, l, n, p).unwrap()
-    }
-
-    /// `(variance of J_r, excess kurtosis, source)` of an exact reference, or a panic.
-    fn exact(v: VarianceReference) -> (f64, f64, String) {
-        match v {
-            VarianceReference::Exact {
-                variance,
-                excess_kurtosis,
-                source,
-            } => (variance, excess_kurtosis, source),
-            other => panic!("not an exact variance: {other:?}"),
-        }
     }
 
     fn skipped(v: VarianceReference) -> String {
