@@ -661,6 +661,15 @@ mod tests {
         let cert = welch(&samples[..2], 0.01, 0.02).unwrap();
         assert_eq!(cert.results[0].verdict, Verdict::Inconclusive);
         assert_eq!(cert.verdict(), Verdict::Inconclusive);
+        // The gate's edge: certified when the detectable bias equals max_bias (the
+        // documented "could have detected a relative bias of max_bias"), inconclusive one
+        // ulp below it. The detectable bias does not depend on max_bias.
+        let d = cert.results[0].detectable_relative_bias;
+        let at = welch(&samples[..2], 0.01, d).unwrap();
+        assert_eq!(at.results[0].detectable_relative_bias, d);
+        assert_eq!(at.results[0].verdict, Verdict::Certified);
+        let below = welch(&samples[..2], 0.01, d.next_down()).unwrap();
+        assert_eq!(below.results[0].verdict, Verdict::Inconclusive);
         let cert = welch(&samples, 0.2, 0.05).unwrap();
         let r = &cert.results[0];
         assert!(r.scale_p_value <= r.scale_threshold && r.p_value > r.threshold);
@@ -862,6 +871,45 @@ mod tests {
         };
         let e = err_text(replica_flows(&mut NaschReference, &jammed, &budget, 1));
         assert!(e.contains("11"), "{e}");
+    }
+
+    #[test]
+    fn the_reference_sample_is_drawn_with_the_salted_seeds_not_the_candidates() {
+        // certify_two_sample's contract: the candidate's replicas are seeded from
+        // master_seed, the reference lattice's from master_seed ^ REFERENCE_SALT, so the
+        // two samples are independent (Welch's assumption). The reference lattice as the
+        // candidate makes this visible: with the same seeds its sample would be the
+        // reference sample itself (t = 0 exactly). Checked at the master seeds where
+        // `|` (REFERENCE_SALT) or `&` (0) in place of `^` would reuse the seeds.
+        let point = NaschPoint::new(rule(2, "1/4"), 20, 6).unwrap();
+        let budget = Budget {
+            replicas: 10,
+            steps: 400,
+            burn_in: None,
+            max_bias: 0.5,
+        };
+        for master in [0, REFERENCE_SALT, 12345] {
+            let cert = certify_two_sample(
+                &mut NaschReference,
+                std::slice::from_ref(&point),
+                &budget,
+                master,
+                0.01,
+            )
+            .unwrap();
+            let r = &cert.results[0];
+            let own = |seed| {
+                mean_var(&replica_flows(&mut NaschReference, &point, &budget, seed).unwrap()).0
+            };
+            assert_eq!(
+                r.means,
+                (own(master), own(master ^ REFERENCE_SALT)),
+                "{master}"
+            );
+            assert_ne!(r.means.0, r.means.1, "{master}: the two samples are one");
+            // The reference lattice against itself is certified.
+            assert_eq!(r.verdict, Verdict::Certified, "{master}: {r:?}");
+        }
     }
 
     fn sim_zero() -> impl FnMut(&NaschReplica<'_>) -> u64 {
