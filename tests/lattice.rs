@@ -50,6 +50,9 @@ fn cases() -> Vec<(RingRule, u32, u32, f64)> {
     for &rule in RingRule::ALL {
         let p = if rule == RingRule::Rule184 { 1.0 } else { 0.75 };
         v.push((rule, 6, 3, p));
+        // The smallest ring that moves: one particle on two cells (each rule's own
+        // guards for tiny rings are on this path).
+        v.push((rule, 2, 1, p));
         if rule != RingRule::SublatticeParallel {
             v.push((
                 rule,
