@@ -191,3 +191,55 @@ fn the_sweeps_and_shuffled_are_certified_by_a_t_test_at_any_p() {
         assert_eq!(r.verdict, Verdict::Certified, "{}", cert.summary());
     }
 }
+
+/// A rule is declared deterministic at `p` ([`RingRule::is_deterministic`], which makes a
+/// certificate use exact equality instead of a t test, DESIGN.md 4) exactly when, on
+/// every ring, its exact kernel moves every recurrent configuration to one successor with
+/// the same number of hops, `J L`: then every replica of a correct simulator reports `J`
+/// exactly after its transient. Checked for every rule and p = 1/2, 1 (rule-184 at p = 1
+/// only) over the rings L = 5, 6 (sublattice-parallel: 6 only, it needs an even ring),
+/// N = 2 to 4, against the exact solver's closed classes and kernels. (One ring is not
+/// enough: shuffled at p = 1 is deterministic on its recurrent states when no two
+/// particles need be adjacent, N <= L/2, and not at L = 6, N = 4.) By hand (DESIGN.md
+/// 2.4): at p = 1 the backward-ordered rule moves every cluster as a whole (N hops), the
+/// forward-ordered rule crosses every gap (L - N hops); with coins neither is
+/// deterministic.
+#[test]
+fn a_rule_is_deterministic_exactly_when_its_recurrent_steps_make_j_l_hops_each() {
+    for &rule in RingRule::ALL {
+        for p in [Rational::from((1, 2)), Rational::from(1)] {
+            if rule == RingRule::Rule184 && p != 1 {
+                continue;
+            }
+            let mut every_ring = true;
+            for l in [5u32, 6] {
+                if rule == RingRule::SublatticeParallel && l % 2 == 1 {
+                    continue;
+                }
+                for n in 2..=4 {
+                    let sol = solver::solve(rule, l, n, &p).unwrap();
+                    every_ring &= sol.classes.iter().all(|class| {
+                        let j_l = Rational::from(&class.flow * l);
+                        class.states.iter().all(|&s| {
+                            let k = rule.kernel(l, s, &p);
+                            k.len() == 1 && j_l == k[0].hops
+                        })
+                    });
+                }
+            }
+            assert_eq!(rule.is_deterministic(p == 1), every_ring, "{rule} p = {p}");
+        }
+    }
+    // The hop counts of the ordered rules at p = 1, by hand (above): L = 6, N = 2.
+    let one = Rational::from(1);
+    for (rule, hops) in [
+        (RingRule::BackwardOrdered, 2),
+        (RingRule::ForwardOrdered, 4),
+    ] {
+        for s in asep_oracle::ring::configurations(6, 2).unwrap() {
+            let k = rule.kernel(6, s, &one);
+            assert_eq!(k.len(), 1, "{rule} from {s:b}");
+            assert_eq!(k[0].hops, hops, "{rule} from {s:b}");
+        }
+    }
+}

@@ -218,3 +218,59 @@ impl RingLaw for BackwardOrdered {
 
 /// Open chains (DESIGN.md 2.8).
 pub mod open;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scalar::Exact;
+    use rug::Rational;
+
+    fn q(n: i64, d: i64) -> Exact {
+        Exact::new(Rational::from((n, d)))
+    }
+
+    /// The limit law at a point where every factor differs, exactly: p = 1/2, r = 1/3.
+    /// By hand from the module's formula: J = p r (1-r) / (1 - p r) = (1/9) / (5/6) =
+    /// 2/15 and v = J / r = p (1-r) / (1 - p r) = (1/3) / (5/6) = 2/5.
+    #[test]
+    fn the_flow_and_velocity_are_the_formula_at_an_exact_point() {
+        let (p, d) = (q(1, 2), Density::of(&q(1, 3)));
+        assert_eq!(BackwardOrdered::flow(&d, &p), q(2, 15));
+        assert_eq!(BackwardOrdered::velocity(&d, &p), q(2, 5));
+        assert_eq!(
+            BackwardOrdered::flow_and_velocity(&d, &p),
+            (q(2, 15), q(2, 5))
+        );
+        assert_eq!(BackwardOrdered::flow_naive(&q(1, 3), &p), q(2, 15));
+    }
+
+    /// The maximum (module doc): at p = 3/4, s = sqrt(1/4) = 1/2, r* = 1/(1+s) = 2/3 and
+    /// J(r*) = p / (1+s)^2 = (3/4) / (9/4) = 1/3 (by hand; the formula above gives
+    /// J(2/3) = (3/4)(2/3)(1/3) / (1/2) = 1/3 too), attained; at p = 1, s = 0: the
+    /// supremum 1 at r = 1, not attained.
+    #[test]
+    fn the_maximum_is_the_closed_form_and_is_attained_below_p_one() {
+        let m = BackwardOrdered::maximum(&q(3, 4));
+        assert_eq!(
+            (m.at.r, m.at.h, m.flow, m.attained),
+            (q(2, 3), q(1, 3), q(1, 3), true)
+        );
+        assert_eq!(
+            BackwardOrdered::flow(&Density::of(&q(2, 3)), &q(3, 4)),
+            q(1, 3)
+        );
+        let m = BackwardOrdered::maximum(&q(1, 1));
+        assert_eq!(
+            (m.at.r, m.at.h, m.flow, m.attained),
+            (q(1, 1), q(0, 1), q(1, 1), false)
+        );
+    }
+
+    /// The one jump (DESIGN.md 2.3, Endpoints): at p = 1, J -> 1 as r -> 1 but J(1) = 0;
+    /// continuous for p < 1.
+    #[test]
+    fn the_flow_jumps_at_full_density_only_at_p_one() {
+        assert_eq!(BackwardOrdered::jumps(1.0), vec![1.0]);
+        assert_eq!(BackwardOrdered::jumps(0.5), Vec::<f64>::new());
+    }
+}

@@ -125,9 +125,10 @@ impl RingLaw for ForwardOrdered {
         // Outcomes over the new occupation built particle by particle from 0.
         let mut out: Outcomes<W> = Outcomes::start(0);
         for x in (0..l).filter(|&i| occupied(config, i)) {
+            // The gap ends at the next particle, at the latest at x itself (gap L - 1).
             let mut gap = 0;
             let mut y = next_cell(x, l);
-            while gap < l - 1 && !occupied(config, y) {
+            while !occupied(config, y) {
                 gap += 1;
                 y = next_cell(y, l);
             }
@@ -175,11 +176,10 @@ impl RingLaw for ForwardOrdered {
             while d < gap && coin.toss(rng) {
                 d += 1;
             }
-            if d > 0 {
-                cells[x] = 0;
-                cells[(x + d) % l] = 1;
-                hops += d as u64;
-            }
+            // (d = 0 writes the particle back where it is.)
+            cells[x] = 0;
+            cells[(x + d) % l] = 1;
+            hops += d as u64;
             x = y;
         }
         hops
@@ -192,3 +192,59 @@ impl RingLaw for ForwardOrdered {
 
 /// Open chains (DESIGN.md 2.8).
 pub mod open;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scalar::Exact;
+    use rug::Rational;
+
+    fn q(n: i64, d: i64) -> Exact {
+        Exact::new(Rational::from((n, d)))
+    }
+
+    /// The limit law at a point where every factor differs, exactly: p = 1/2, r = 1/3.
+    /// By hand from the module's formula: J = p r (1-r) / (1 - p (1-r)) = (1/9) / (2/3) =
+    /// 1/6 and v = J / r = p (1-r) / (1 - p (1-r)) = (1/3) / (2/3) = 1/2.
+    #[test]
+    fn the_flow_and_velocity_are_the_formula_at_an_exact_point() {
+        let (p, d) = (q(1, 2), Density::of(&q(1, 3)));
+        assert_eq!(ForwardOrdered::flow(&d, &p), q(1, 6));
+        assert_eq!(ForwardOrdered::velocity(&d, &p), q(1, 2));
+        assert_eq!(
+            ForwardOrdered::flow_and_velocity(&d, &p),
+            (q(1, 6), q(1, 2))
+        );
+        assert_eq!(ForwardOrdered::flow_naive(&q(1, 3), &p), q(1, 6));
+    }
+
+    /// The maximum (module doc): at p = 3/4, s = sqrt(1/4) = 1/2, r* = s/(1+s) = 1/3 and
+    /// J(r*) = p / (1+s)^2 = (3/4) / (9/4) = 1/3 (by hand; the formula above gives
+    /// J(1/3) = (3/4)(1/3)(2/3) / (1/2) = 1/3 too), attained; at p = 1, s = 0: the
+    /// supremum 1 at r = 0, not attained.
+    #[test]
+    fn the_maximum_is_the_closed_form_and_is_attained_below_p_one() {
+        let m = ForwardOrdered::maximum(&q(3, 4));
+        assert_eq!(
+            (m.at.r, m.at.h, m.flow, m.attained),
+            (q(1, 3), q(2, 3), q(1, 3), true)
+        );
+        assert_eq!(
+            ForwardOrdered::flow(&Density::of(&q(1, 3)), &q(3, 4)),
+            q(1, 3)
+        );
+        let m = ForwardOrdered::maximum(&q(1, 1));
+        assert_eq!(
+            (m.at.r, m.at.h, m.flow, m.attained),
+            (q(0, 1), q(1, 1), q(1, 1), false)
+        );
+    }
+
+    /// The one jump (DESIGN.md 2.3, Endpoints): at p = 1, J -> 1 as r -> 0 but J(0) = 0;
+    /// continuous for p < 1.
+    #[test]
+    fn the_flow_jumps_at_zero_density_only_at_p_one() {
+        assert_eq!(ForwardOrdered::jumps(1.0), vec![0.0]);
+        assert_eq!(ForwardOrdered::jumps(0.5), Vec::<f64>::new());
+    }
+}
