@@ -219,7 +219,7 @@ impl RingLaw for BackwardOrdered {
 /// Open chains (DESIGN.md 2.8).
 pub mod open;
 
-#[cfg(test)]
+#[cfg(all(test, feature = "mpfr"))]
 mod tests {
     use super::*;
     use crate::scalar::Exact;

@@ -193,7 +193,7 @@ impl RingLaw for ForwardOrdered {
 /// Open chains (DESIGN.md 2.8).
 pub mod open;
 
-#[cfg(test)]
+#[cfg(all(test, feature = "mpfr"))]
 mod tests {
     use super::*;
     use crate::scalar::Exact;
