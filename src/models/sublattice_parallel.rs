@@ -230,3 +230,166 @@ impl RingLaw for SublatticeParallel {
 
 /// Open chains (DESIGN.md 2.8).
 pub mod open;
+
+#[cfg(all(test, feature = "mpfr"))]
+mod tests {
+    use super::*;
+    use crate::kernel::configurations;
+    use crate::scalar::Exact;
+    use std::collections::BTreeMap;
+
+    fn q(a: i64, b: i64) -> Rational {
+        Rational::from((a, b))
+    }
+
+    fn ex((a, b): (i64, i64)) -> Exact {
+        Exact::new(q(a, b))
+    }
+
+    /// `(p, r, J, v)` at points where `4 (1-p) + p^2 (1-2r)^2` is the square of a rational
+    /// (`p = 3/4`: `1 + (3/4)^2 (1-2r)^2`, a Pythagorean triple at `1 - 2r = 5/9`; `p = 8/9`:
+    /// `(2/3)^2 (1 + (4/3)^2 (1-2r)^2)` at `1 - 2r = 9/16`; `p = 1`: `(1-2r)^2`), so that
+    /// both forms are exact rationals. `J` from DESIGN.md 2.3's textbook form
+    /// `(2 - p - sqrt((2-p)^2 - 4 p^2 r (1-r))) / p` in exact fractions (Python's
+    /// `fractions.Fraction`, by hand at `r = 1/2`: `p / (1+s)^2`, `s = sqrt(1-p)`, DESIGN.md
+    /// 2.5; at `p = 1`: `2 min(r, 1-r)`), `v = J / r`.
+    #[allow(clippy::type_complexity)]
+    const EXACT_POINTS: [((i64, i64), (i64, i64), (i64, i64), (i64, i64)); 8] = [
+        ((3, 4), (1, 2), (1, 3), (2, 3)),
+        ((3, 4), (2, 9), (2, 9), (1, 1)),
+        ((3, 4), (7, 9), (2, 9), (2, 7)),
+        ((8, 9), (1, 2), (1, 2), (1, 1)),
+        ((8, 9), (7, 32), (5, 16), (10, 7)),
+        ((8, 9), (25, 32), (5, 16), (2, 5)),
+        ((1, 1), (1, 4), (1, 2), (2, 1)),
+        ((1, 1), (3, 4), (1, 2), (2, 3)),
+    ];
+
+    #[test]
+    fn the_stable_and_textbook_flows_and_the_velocity_are_exact_at_rational_points() {
+        for (p, r, j, v) in EXACT_POINTS {
+            let (p, r, j, v) = (ex(p), ex(r), ex(j), ex(v));
+            let d = Density::of(&r);
+            let at = format!("p = {p:?}, r = {r:?}");
+            assert_eq!(SublatticeParallel::flow(&d, &p), j, "{at}");
+            assert_eq!(SublatticeParallel::velocity(&d, &p), v, "{at}");
+            assert_eq!(
+                SublatticeParallel::flow_and_velocity(&d, &p),
+                (j.clone(), v),
+                "{at}"
+            );
+            assert_eq!(SublatticeParallel::flow_naive(&r, &p), j, "{at}");
+        }
+    }
+
+    #[test]
+    fn the_flow_has_no_jump() {
+        // DESIGN.md 2.3 "Endpoints": J(0) = J(1) = 0, and the flow tends to 0 at both ends
+        // (J <= 4 p r (1-r) / (2 - p) from the stable form), so no density is a jump.
+        for p in [(1, 2), (3, 4), (1, 1)] {
+            let pe = ex(p);
+            for r in [(0, 1), (1, 1)] {
+                let zero = SublatticeParallel::flow(&Density::of(&ex(r)), &pe);
+                assert_eq!(zero, ex((0, 1)), "p = {p:?}, r = {r:?}");
+            }
+            let pf = p.0 as f64 / p.1 as f64;
+            for r in [1e-9, 1.0 - 1e-9] {
+                let j = SublatticeParallel::flow(&Density::of(&r), &pf);
+                assert!(
+                    j > 0.0 && j <= 4.0 * pf * 1e-9 / (2.0 - pf),
+                    "p = {pf}, r = {r}: {j}"
+                );
+            }
+            assert!(SublatticeParallel::jumps(pf).is_empty(), "p = {pf}");
+        }
+    }
+
+    #[test]
+    fn one_particle_on_four_cells_moves_as_by_hand() {
+        // By hand: from cell 0, the even bond (0,1) hops with prob p, then the odd bond
+        // (1,2) with prob p: cell 0 (q), cell 1 (p q, 1 hop), cell 2 (p^2, 2 hops). From
+        // cell 1, the even half-step cannot move it (bond (0,1) has it ahead), the odd
+        // bond (1,2) hops with prob p.
+        let p = q(2, 3);
+        let c = Coins::exact(&p);
+        let set = |t: Vec<Transition<Rational>>| -> BTreeMap<(u32, u32), Rational> {
+            t.into_iter().map(|t| ((t.next, t.hops), t.prob)).collect()
+        };
+        let from0 = BTreeMap::from([
+            ((0b0001, 0), q(1, 3)),
+            ((0b0010, 1), q(2, 9)),
+            ((0b0100, 2), q(4, 9)),
+        ]);
+        assert_eq!(set(SublatticeParallel::kernel(4, 0b0001, &c)), from0);
+        let from1 = BTreeMap::from([((0b0010, 0), q(1, 3)), ((0b0100, 1), q(2, 3))]);
+        assert_eq!(set(SublatticeParallel::kernel(4, 0b0010, &c)), from1);
+        // From cell 3 the odd bond (3, 0) wraps around the ring: cell 0, one hop.
+        let from3 = BTreeMap::from([((0b1000, 0), q(1, 3)), ((0b0001, 1), q(2, 3))]);
+        assert_eq!(set(SublatticeParallel::kernel(4, 0b1000, &c)), from3);
+    }
+
+    /// The stationary weights of every configuration of `N` particles on `L` cells.
+    fn weights(l: u32, n: u32, p: &Rational) -> BTreeMap<u32, Rational> {
+        configurations(l, n)
+            .unwrap()
+            .into_iter()
+            .map(|c| (c, SublatticeParallel::stationary_weight(l, c, p).unwrap()))
+            .collect()
+    }
+
+    #[test]
+    fn the_stationary_weight_is_invariant_under_the_exact_kernel_up_to_p_one() {
+        // DESIGN.md 2.4: weight (1-p)^{-n_even}, rescaled to (1-p)^{K - n_even} so that
+        // p = 1 stays finite; checked here against the kernel itself: sum_c w(c) K(c, c')
+        // = w(c') for every c', and the weights are not all 0 (at p = 1 they sit on the
+        // configurations with K particles on even cells, which the step maps onto
+        // themselves).
+        for l in [2u32, 4, 6, 8] {
+            for n in 0..=l {
+                for p in [q(1, 3), q(3, 4), q(1, 1)] {
+                    let c = Coins::exact(&p);
+                    let w = weights(l, n, &p);
+                    let mut image: BTreeMap<u32, Rational> = BTreeMap::new();
+                    for (&from, wf) in &w {
+                        let out = SublatticeParallel::kernel(l, from, &c);
+                        let total: Rational = out.iter().map(|t| &t.prob).sum();
+                        assert_eq!(total, 1, "L = {l}, N = {n}, p = {p}: row {from:b}");
+                        for t in out {
+                            *image.entry(t.next).or_default() += t.prob * wf;
+                        }
+                    }
+                    for (cfg, wc) in &w {
+                        let got = image.get(cfg).cloned().unwrap_or_default();
+                        assert_eq!(&got, wc, "L = {l}, N = {n}, p = {p}: {cfg:b}");
+                    }
+                    assert!(w.values().any(|x| *x != 0), "L = {l}, N = {n}, p = {p}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_finite_flow_is_the_mean_hop_count_under_the_stationary_weight() {
+        // J = sum_c w(c) E[hops | c] / (L sum_c w(c)), from the exact kernel and the weight
+        // (invariant, test above), against the closed form of DESIGN.md 2.4.
+        for l in [2u32, 4, 6, 8] {
+            for n in 1..l {
+                for p in [q(1, 3), q(3, 4), q(1, 1)] {
+                    let c = Coins::exact(&p);
+                    let (mut hops, mut z) = (Rational::new(), Rational::new());
+                    for (from, wf) in weights(l, n, &p) {
+                        for t in SublatticeParallel::kernel(l, from, &c) {
+                            hops += Rational::from(&t.prob * &wf) * t.hops;
+                        }
+                        z += wf;
+                    }
+                    let mean = hops / z / l;
+                    let closed = SublatticeParallel::finite_flow(l as u64, n as u64, &c)
+                        .expect("sublattice-parallel has a closed form")
+                        .exact();
+                    assert_eq!(closed, mean, "L = {l}, N = {n}, p = {p}");
+                }
+            }
+        }
+    }
+}
