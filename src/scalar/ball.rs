@@ -555,6 +555,40 @@ mod tests {
 
     #[test]
     #[cfg(feature = "mpfr")]
+    fn f64_quotients_contain_the_exact_value_down_to_subnormal_results() {
+        // The relative bound eta |Z| of a rounded quotient holds only for a normal result
+        // (a subnormal one is rounded to a multiple of 2^-1074, an absolute error up to
+        // 2^-1075): below the f64 midpoint's range [2^-960, 2^960] the ball must be
+        // undecided, or it would exclude its own exact value. Checked against the exact
+        // rational quotient, for in-range inputs whose quotient is normal, below the
+        // range but normal, and subnormal (3/7 has no finite binary expansion, so every
+        // quotient here is inexact).
+        use rug::Rational;
+        let p2 = |k: i32| 2f64.powi(k);
+        for (a, b, in_range) in [
+            (3.0, 7.0, true),
+            (3.0 * p2(-900), 7.0, true),
+            (3.0 * p2(-900), 7.0 * p2(90), false),
+            (3.0 * p2(-900), 7.0 * p2(150), false),
+            (3.0 * p2(-940), 7.0 * p2(120), false),
+        ] {
+            let q = Ball::<f64>::exact(a) / Ball::exact(b);
+            assert_eq!(q.rad().is_finite(), in_range, "{a:e} / {b:e}: {q:?}");
+            if q.rad().is_finite() {
+                let exact = Rational::from_f64(a).unwrap() / Rational::from_f64(b).unwrap();
+                let err = (exact - Rational::from_f64(q.mid()).unwrap()).abs();
+                assert!(
+                    err <= Rational::from_f64(q.rad()).unwrap(),
+                    "{a:e} / {b:e}: error {} > radius {:e}",
+                    err.to_f64(),
+                    q.rad()
+                );
+            }
+        }
+    }
+
+    #[test]
+    #[cfg(feature = "mpfr")]
     fn square_roots_contain_the_exact_root_at_any_size() {
         // The radius rx / sqrt(X) + eta |Z| must cover the double-double root's own error,
         // which grows with the root: the 256-bit MPFR root lies inside the ball, for small
