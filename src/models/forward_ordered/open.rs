@@ -113,3 +113,89 @@ impl OpenLaw for ForwardOrdered {
         Some((j, mirror(d)))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(feature = "mpfr")]
+    use crate::scalar::Exact;
+
+    #[cfg(feature = "mpfr")]
+    fn q(n: i64, d: i64) -> Rational {
+        Rational::from((n, d))
+    }
+
+    #[cfg(feature = "mpfr")]
+    fn rates(alpha: Rational, beta: Rational, p: Rational) -> OpenRates {
+        OpenRates { alpha, beta, p }
+    }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn closed_forms_are_the_exact_forward_chain_on_tiny_chains() {
+        // References: the stationary law of the forward order (entry, bonds 1..L-1, exit,
+        // each on the current configuration; this module's doc, DESIGN.md 2.8) on the 2^L
+        // configurations, solved with Python's `fractions` in a transcription of the rule
+        // written for this test (not the crate's kernel or recursion). L = 1 also by hand:
+        // rho_1 = alpha (1 - beta) / (beta + alpha (1 - beta)) and
+        // J = beta ((1 - rho_1) alpha + rho_1): 1/4 and 1/4 at (alpha, beta) = (1/3, 1/2),
+        // 1/2 and 1/4 at (1/2, 1/3). p = 1/2. The profiles are not mirror images of each
+        // other (the rule is not particle-hole symmetric), so the mirror's reversal and
+        // complement are both pinned.
+        let cases: [(u64, Rational, Rational, Rational, Vec<Rational>); 6] = [
+            (1, q(1, 3), q(1, 2), q(1, 4), vec![q(1, 4)]),
+            (1, q(1, 2), q(1, 3), q(1, 4), vec![q(1, 2)]),
+            (2, q(1, 3), q(1, 2), q(2, 9), vec![q(1, 3), q(2, 9)]),
+            (2, q(1, 2), q(1, 3), q(2, 9), vec![q(5, 9), q(4, 9)]),
+            (
+                3,
+                q(1, 3),
+                q(1, 2),
+                q(9, 43),
+                vec![q(16, 43), q(13, 43), q(9, 43)],
+            ),
+            (
+                3,
+                q(1, 2),
+                q(1, 3),
+                q(9, 43),
+                vec![q(25, 43), q(21, 43), q(18, 43)],
+            ),
+        ];
+        for (l, alpha, beta, current, profile) in cases {
+            let r = rates(alpha, beta, q(1, 2));
+            let at = format!("L = {l}, {r:?}");
+            assert_eq!(
+                ForwardOrdered::closed_form_current(l, &r),
+                Some(current),
+                "{at}"
+            );
+            assert_eq!(
+                ForwardOrdered::closed_form_profile(l, &r),
+                Some(profile),
+                "{at}"
+            );
+        }
+    }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn the_phase_values_are_the_documented_formulas() {
+        // This module's doc (DESIGN.md 2.8), by hand at p = 3/4 (s = sqrt(1/4) = 1/2,
+        // exact): LD at alpha = 1/5: J = alpha (p - alpha) / (p (1 - alpha)) = 11/60, bulk
+        // alpha (1 - p) / (p (1 - alpha)) = 1/12; HD at beta = 1/5: J = 11/60, bulk
+        // (p - beta) / p = 11/15; MC: J = p / (1 + s)^2 = 1/3, bulk s / (1 + s) = 1/3;
+        // alpha_c = 1 - s = 1/2, and LD iff (1 - alpha)^2 > 1 - p (alpha = 1/2 is not).
+        let e = |n, d| Exact::new(q(n, d));
+        let (p, fifth) = (e(3, 4), e(1, 5));
+        let (j, d) = ForwardOrdered::low_density(&fifth, &p).unwrap();
+        assert_eq!((j, d.r, d.h), (e(11, 60), e(1, 12), e(11, 12)));
+        let (j, d) = ForwardOrdered::high_density(&fifth, &p).unwrap();
+        assert_eq!((j, d.r, d.h), (e(11, 60), e(11, 15), e(4, 15)));
+        let (j, d) = ForwardOrdered::maximal_current(&p).unwrap();
+        assert_eq!((j, d.r, d.h), (e(1, 3), e(1, 3), e(2, 3)));
+        assert_eq!(ForwardOrdered::critical_rate(&p), Some(e(1, 2)));
+        assert_eq!(ForwardOrdered::entry_limited(&fifth, &p), Some(true));
+        assert_eq!(ForwardOrdered::entry_limited(&e(1, 2), &p), Some(false));
+    }
+}

@@ -51,3 +51,52 @@ impl OpenLaw for Rule184 {
         Parallel::maximal_current(p)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(feature = "mpfr")]
+    use crate::scalar::Exact;
+
+    #[cfg(feature = "mpfr")]
+    fn q(n: i64, d: i64) -> Rational {
+        Rational::from((n, d))
+    }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn the_closed_form_current_is_the_exact_parallel_chain_at_p_one() {
+        // References: the stationary law of the parallel update at p = 1 (every bond
+        // decided on the configuration before the step; DESIGN.md 2.8) on the 2^L
+        // configurations, solved with Python's `fractions` in a transcription of the rule
+        // written for this test (not the crate's kernel or matrix product). L = 1 also by
+        // hand: the empty site fills w.p. alpha, the full one empties w.p. beta, so
+        // rho = alpha / (alpha + beta) and J = alpha beta / (alpha + beta) = 1/5 at
+        // alpha = 1/3, beta = 1/2.
+        let r = OpenRates {
+            alpha: q(1, 3),
+            beta: q(1, 2),
+            p: q(1, 1),
+        };
+        for (l, want) in [(1, q(1, 5)), (2, q(2, 9)), (3, q(7, 30))] {
+            assert_eq!(Rule184::closed_form_current(l, &r), Some(want), "L = {l}");
+        }
+    }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn the_limit_law_is_the_documented_p_one_phase_diagram() {
+        // This module's doc (the parallel limits at p = 1), by hand: alpha_c = 1; at
+        // alpha = 1/3 low density with J = alpha / (1 + alpha) = 1/4 and bulk density
+        // 1/4; alpha = 1 is not low density; MC J = 1/2 at bulk density 1/2.
+        let e = |n, d| Exact::new(q(n, d));
+        let (one, third) = (e(1, 1), e(1, 3));
+        assert_eq!(Rule184::critical_rate(&one), Some(e(1, 1)));
+        assert_eq!(Rule184::entry_limited(&third, &one), Some(true));
+        assert_eq!(Rule184::entry_limited(&one, &one), Some(false));
+        let (j, d) = Rule184::low_density(&third, &one).unwrap();
+        assert_eq!((j, d.r, d.h), (e(1, 4), e(1, 4), e(3, 4)));
+        let (j, d) = Rule184::maximal_current(&one).unwrap();
+        assert_eq!((j, d.r, d.h), (e(1, 2), e(1, 2), e(1, 2)));
+    }
+}
