@@ -99,4 +99,43 @@ mod tests {
         let (j, d) = Rule184::maximal_current(&one).unwrap();
         assert_eq!((j, d.r, d.h), (e(1, 2), e(1, 2), e(1, 2)));
     }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn the_kernel_is_the_parallel_step_with_a_deterministic_bulk() {
+        // By hand, L = 2, alpha = 1/3, beta = 1/2, p = 1 (every bond decided on the
+        // configuration before the step, DESIGN.md 2.8; bit i - 1 = site i; `hops` counts
+        // exits): empty -> site 1 filled 1/3, stays 2/3; site 1 only -> hops to site 2
+        // surely; site 2 only -> entry (1/3) and exit (1/2) independently (
+        // exit only 1/3, entry only 1/6, both 1/6, neither 1/3); both sites full -> exit
+        // 1/2, else stays.
+        let r = OpenRates {
+            alpha: q(1, 3),
+            beta: q(1, 2),
+            p: q(1, 1),
+        };
+        let expected: [(u32, Vec<(u32, u32, Rational)>); 4] = [
+            (0b00, vec![(0b00, 0, q(2, 3)), (0b01, 0, q(1, 3))]),
+            (0b01, vec![(0b10, 0, q(1, 1))]),
+            (
+                0b10,
+                vec![
+                    (0b00, 1, q(1, 3)),
+                    (0b01, 1, q(1, 6)),
+                    (0b10, 0, q(1, 3)),
+                    (0b11, 0, q(1, 6)),
+                ],
+            ),
+            (0b11, vec![(0b01, 1, q(1, 2)), (0b11, 0, q(1, 2))]),
+        ];
+        for (config, want) in expected {
+            let mut got: Vec<(u32, u32, Rational)> = Rule184::kernel(2, config, &r)
+                .into_iter()
+                .filter(|t| t.prob != 0)
+                .map(|t| (t.next, t.hops, t.prob))
+                .collect();
+            got.sort();
+            assert_eq!(got, want, "from {config:02b}");
+        }
+    }
 }
