@@ -114,7 +114,9 @@ mod tests {
             beta: q(1, 2),
             p: q(1, 1),
         };
-        let expected: [(u32, Vec<(u32, u32, Rational)>); 4] = [
+        // (next configuration, exits, probability)
+        type Outcome = (u32, u32, Rational);
+        let expected: [(u32, Vec<Outcome>); 4] = [
             (0b00, vec![(0b00, 0, q(2, 3)), (0b01, 0, q(1, 3))]),
             (0b01, vec![(0b10, 0, q(1, 1))]),
             (
@@ -129,7 +131,7 @@ mod tests {
             (0b11, vec![(0b01, 1, q(1, 2)), (0b11, 0, q(1, 2))]),
         ];
         for (config, want) in expected {
-            let mut got: Vec<(u32, u32, Rational)> = Rule184::kernel(2, config, &r)
+            let mut got: Vec<Outcome> = Rule184::kernel(2, config, &r)
                 .into_iter()
                 .filter(|t| t.prob != 0)
                 .map(|t| (t.next, t.hops, t.prob))
