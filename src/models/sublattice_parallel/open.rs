@@ -108,3 +108,65 @@ impl OpenLaw for SublatticeParallel {
         ))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[cfg(feature = "mpfr")]
+    use crate::scalar::Exact;
+
+    #[cfg(feature = "mpfr")]
+    fn q(n: i64, d: i64) -> Rational {
+        Rational::from((n, d))
+    }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn the_closed_form_current_is_the_exact_sublattice_chain_on_tiny_chains() {
+        // References: the stationary law of the sublattice order (bonds 0, 2, ..., L, then
+        // 1, 3, ..., L - 1, each on the current configuration; this module's doc) on the
+        // 2^L configurations, solved with Python's `fractions` in a transcription of the
+        // rule written for this test (not the crate's kernel or recursion), alpha = 1/3,
+        // beta = 1/2, p = 1/2: J_2 = 2/9, J_4 = 43/213 (the backward order's transcription
+        // gives the same two values, as the module doc claims).
+        let r = OpenRates {
+            alpha: q(1, 3),
+            beta: q(1, 2),
+            p: q(1, 2),
+        };
+        for (l, want) in [(2, q(2, 9)), (4, q(43, 213))] {
+            let got = SublatticeParallel::closed_form_current(l, &r);
+            assert_eq!(got, Some(want), "L = {l}");
+        }
+    }
+
+    #[test]
+    fn odd_chains_are_refused_naming_the_length() {
+        // The module doc: the rule needs L even (the half steps pair the sites).
+        for l in [1, 3, 11] {
+            let err = SublatticeParallel::check_open(l).unwrap_err().to_string();
+            assert!(err.contains(&format!("L = {l}")), "{err}");
+        }
+        for l in [2, 4, 12] {
+            assert!(SublatticeParallel::check_open(l).is_ok(), "L = {l}");
+        }
+    }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn the_phase_values_are_the_documented_formulas() {
+        // This module's doc, by hand at p = 3/4 (s = sqrt(1/4) = 1/2, exact): LD at
+        // alpha = 1/5: J = alpha (p - alpha) / (p (1 - alpha)) = 11/60, bulk
+        // alpha (2 - p - alpha) / (2 p (1 - alpha)) = 7/40 (holes 33/40); MC: J = 1/3 at
+        // bulk 1/2; alpha_c = 1/2.
+        let e = |n, d| Exact::new(q(n, d));
+        let (p, fifth) = (e(3, 4), e(1, 5));
+        let (j, d) = SublatticeParallel::low_density(&fifth, &p).unwrap();
+        assert_eq!((j, d.r, d.h), (e(11, 60), e(7, 40), e(33, 40)));
+        let (j, d) = SublatticeParallel::maximal_current(&p).unwrap();
+        assert_eq!((j, d.r, d.h), (e(1, 3), e(1, 2), e(1, 2)));
+        assert_eq!(SublatticeParallel::critical_rate(&p), Some(e(1, 2)));
+        assert_eq!(SublatticeParallel::entry_limited(&fifth, &p), Some(true));
+        assert_eq!(SublatticeParallel::entry_limited(&e(1, 2), &p), Some(false));
+    }
+}
