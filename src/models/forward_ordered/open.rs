@@ -114,23 +114,19 @@ impl OpenLaw for ForwardOrdered {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "mpfr"))]
 mod tests {
     use super::*;
-    #[cfg(feature = "mpfr")]
     use crate::scalar::Exact;
 
-    #[cfg(feature = "mpfr")]
     fn q(n: i64, d: i64) -> Rational {
         Rational::from((n, d))
     }
 
-    #[cfg(feature = "mpfr")]
     fn rates(alpha: Rational, beta: Rational, p: Rational) -> OpenRates {
         OpenRates { alpha, beta, p }
     }
 
-    #[cfg(feature = "mpfr")]
     #[test]
     fn closed_forms_are_the_exact_forward_chain_on_tiny_chains() {
         // References: the stationary law of the forward order (entry, bonds 1..L-1, exit,
@@ -178,7 +174,6 @@ mod tests {
         }
     }
 
-    #[cfg(feature = "mpfr")]
     #[test]
     fn the_phase_values_are_the_documented_formulas() {
         // This module's doc (DESIGN.md 2.8), by hand at p = 3/4 (s = sqrt(1/4) = 1/2,

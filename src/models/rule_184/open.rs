@@ -52,18 +52,15 @@ impl OpenLaw for Rule184 {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "mpfr"))]
 mod tests {
     use super::*;
-    #[cfg(feature = "mpfr")]
     use crate::scalar::Exact;
 
-    #[cfg(feature = "mpfr")]
     fn q(n: i64, d: i64) -> Rational {
         Rational::from((n, d))
     }
 
-    #[cfg(feature = "mpfr")]
     #[test]
     fn the_closed_form_current_is_the_exact_parallel_chain_at_p_one() {
         // References: the stationary law of the parallel update at p = 1 (every bond
@@ -83,7 +80,6 @@ mod tests {
         }
     }
 
-    #[cfg(feature = "mpfr")]
     #[test]
     fn the_limit_law_is_the_documented_p_one_phase_diagram() {
         // This module's doc (the parallel limits at p = 1), by hand: alpha_c = 1; at
@@ -100,7 +96,6 @@ mod tests {
         assert_eq!((j, d.r, d.h), (e(1, 2), e(1, 2), e(1, 2)));
     }
 
-    #[cfg(feature = "mpfr")]
     #[test]
     fn the_kernel_is_the_parallel_step_with_a_deterministic_bulk() {
         // By hand, L = 2, alpha = 1/3, beta = 1/2, p = 1 (every bond decided on the
