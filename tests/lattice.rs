@@ -110,6 +110,34 @@ fn each_step_matches_its_exact_kernel() {
     }
 }
 
+/// At N = 0 and N = L the ring has one configuration, empty or full, whatever the rule
+/// (DESIGN.md 2.4): every sampler must place exactly it, over whatever the ring held, and
+/// say whether it is exact as it does for other N.
+#[test]
+fn every_sampler_fills_the_empty_and_the_full_ring_exactly() {
+    for &rule in RingRule::ALL {
+        let p = if rule == RingRule::Rule184 { 1.0 } else { 0.75 };
+        for l in [4u32, 6] {
+            let mut rng = replica_rng(3000 + l as u64);
+            let mut ring = Ring::empty(l as u64).unwrap();
+            let exact = rule.sample(&mut ring, 1, p, &mut rng);
+            for n in [0, l] {
+                // Start from a half-full ring, so that a sampler that did nothing shows.
+                ring.fill_uniform(l as usize / 2, &mut rng);
+                let said = rule.sample(&mut ring, n as usize, p, &mut rng);
+                assert_eq!(said, exact, "{rule} L={l} N={n}");
+                assert_eq!(ring.particles(), n as usize, "{rule} L={l} N={n}");
+                let full = (1u64 << l) - 1;
+                assert_eq!(
+                    ring.to_bits().unwrap(),
+                    if n == 0 { 0 } else { full },
+                    "{rule} L={l} N={n}"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn each_exact_sampler_matches_the_exact_measure() {
     for (case, (rule, l, n, p)) in cases().into_iter().enumerate() {
