@@ -951,9 +951,7 @@ mod tests {
     use crate::scalar::Exact;
     use rug::ops::Pow;
 
-    fn q(a: i64, b: i64) -> Exact {
-        Exact::new(Rational::from((a, b)))
-    }
+    use crate::scalar::ratio as q;
 
     /// A 3-state aperiodic chain with rewards on transitions (not a function of one state
     /// only), and its exact stationary law (from [`stationary`], verified exactly there).

@@ -196,12 +196,8 @@ pub mod open;
 #[cfg(all(test, feature = "mpfr"))]
 mod tests {
     use super::*;
-    use crate::scalar::Exact;
-    use rug::Rational;
 
-    fn q(n: i64, d: i64) -> Exact {
-        Exact::new(Rational::from((n, d)))
-    }
+    use crate::scalar::ratio as q;
 
     /// The limit law at a point where every factor differs, exactly: p = 1/2, r = 1/3.
     /// By hand from the module's formula: J = p r (1-r) / (1 - p (1-r)) = (1/9) / (2/3) =

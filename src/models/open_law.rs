@@ -426,13 +426,9 @@ impl core::fmt::Display for OpenRule {
 #[cfg(test)]
 mod tests {
     use super::*;
-    #[cfg(feature = "mpfr")]
-    use crate::scalar::Exact;
 
     #[cfg(feature = "mpfr")]
-    fn q(n: i64, d: i64) -> Exact {
-        Exact::new(Rational::from((n, d)))
-    }
+    use crate::scalar::ratio as q;
 
     /// A room that supplies only the required items (kernel, step): what a new rule's
     /// room inherits before it adds any knowledge.

@@ -25,6 +25,12 @@ pub enum Exact {
     Undefined,
 }
 
+/// The exact rational `n / d`: the tests' one shorthand for an exact input or reference.
+#[cfg(test)]
+pub(crate) fn ratio(n: i64, d: i64) -> Exact {
+    Exact::new(Rational::from((n, d)))
+}
+
 impl Exact {
     /// The rational `q`.
     pub fn new(q: Rational) -> Exact {

@@ -47,6 +47,8 @@ pub use rounding::{round_correctly, Level, RealFn};
 pub use small_exact::SmallExact;
 pub use wide::Wide;
 
+#[cfg(all(test, feature = "mpfr"))]
+pub(crate) use exact::ratio;
 #[cfg(feature = "mpfr")]
 pub use exact::Exact;
 #[cfg(feature = "mpfr")]
