@@ -295,13 +295,14 @@ impl RingLaw for Parallel {
     fn sample<R: Rng + ?Sized>(ring: &mut Ring, n: usize, p: f64, rng: &mut R) -> bool {
         let l = ring.cells.len();
         ring.cells.fill(0);
-        if n == 0 || n == l {
+        let (nn, m) = (n as u64, (l - n) as u64);
+        let kmax = nn.min(m);
+        if kmax == 0 {
+            // N = 0 or N = L: the one configuration (the draw below needs k >= 1).
             ring.cells.fill((n == l) as u8);
             ring.recount();
             return true;
         }
-        let (nn, m) = (n as u64, (l - n) as u64);
-        let kmax = nn.min(m);
         let q = 1.0 - p;
         let k = kmax - sample_log_concave(kmax - 1, |i| weight_ratio(nn, m, q, i), rng);
         // Walk the particles in gap order: particle j has a non-zero gap with the
