@@ -442,4 +442,14 @@ fn ordered_profiles_from_the_matrix_product_equal_the_exact_chain() {
     assert!(OpenRule::BackwardOrdered
         .closed_form_profile(max + 1, &r)
         .is_none());
+    // The documented largest L is served, and exactly: the exit acts first on an occupied
+    // site L, so J_L = beta <tau_L> (the module docs of backward_ordered::open).
+    let at_max = OpenRule::BackwardOrdered
+        .closed_form_profile(max, &r)
+        .expect("the profile at ORDERED_PROFILE_MAX_L");
+    assert_eq!(at_max.len() as u64, max);
+    let current = OpenRule::BackwardOrdered
+        .closed_form_current(max, &r)
+        .unwrap();
+    assert_eq!(Rational::from(&at_max[max as usize - 1] * &r.beta), current);
 }
