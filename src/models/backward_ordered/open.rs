@@ -175,46 +175,71 @@ mod mpa {
         (over(&r.alpha), over(&r.beta), over(&r.p), d)
     }
 
+    /// The transfer recursion of [`ordered_current_exact`]'s method over one common
+    /// denominator: its coefficients times `D a` (`(2D - P) a`, `D a`, `(D - P) a`,
+    /// `(P - a) D`) and the weights `u = P - b`, `b` of `S_k = sum_n g_k(n) u^n b^(k-n)`.
+    struct Transfer {
+        stay: Integer,
+        up: Integer,
+        down: Integer,
+        wall: Integer,
+        u: Integer,
+        b: Integer,
+    }
+
+    impl Transfer {
+        fn new(a: &Integer, b: &Integer, big_p: &Integer, d: &Integer) -> Transfer {
+            Transfer {
+                stay: (Integer::from(d * 2u32) - big_p) * a,
+                up: Integer::from(d * a),
+                down: Integer::from(d - big_p) * a,
+                wall: Integer::from(big_p - a) * d,
+                u: Integer::from(big_p - b),
+                b: b.clone(),
+            }
+        }
+
+        /// One `C` step: `g_{k+1}(n) = stay g_k(n) + up g_k(n-1) + down g_k(n+1)`, plus
+        /// `wall g_k(0)` at `n = 0`.
+        fn step(&self, g: &[Integer]) -> Vec<Integer> {
+            let mut next = vec![Integer::new(); g.len() + 1];
+            for (n, x) in g.iter().enumerate() {
+                next[n] += Integer::from(x * &self.stay);
+                next[n + 1] += Integer::from(x * &self.up);
+                if n > 0 {
+                    next[n - 1] += Integer::from(x * &self.down);
+                } else {
+                    next[0] += Integer::from(x * &self.wall);
+                }
+            }
+            next
+        }
+
+        /// `sum_n g(n) u^n b^(k - n)` for words of `k` letters (`g` has `k + 1` entries),
+        /// by Horner's rule from `n = k` down.
+        fn weigh(&self, g: &[Integer]) -> Integer {
+            let mut acc = Integer::new();
+            let mut w = Integer::from(1);
+            for x in g.iter().rev() {
+                acc *= &self.u;
+                acc += Integer::from(x * &w);
+                w *= &self.b;
+            }
+            acc
+        }
+    }
+
     /// `(S_{L-1}, S_L, P a b)` with `J_L = P a b S_{L-1} / S_L` for the backward-ordered
     /// chain ([`ordered_current_exact`]'s method), for `L >= 1`.
     pub(crate) fn ordered_sums(l: u64, r: &OpenRates) -> (Integer, Integer, Integer) {
         let (a, b, big_p, d) = common(r);
-        // The transfer coefficients of the tridiagonal recursion, times D a.
-        let stay = (Integer::from(&d * 2u32) - &big_p) * &a; // (2D - P) a
-        let up = Integer::from(&d * &a); // D a
-        let down = Integer::from(&d - &big_p) * &a; // (D - P) a
-        let wall = Integer::from(&big_p - &a) * &d; // (P - a) D
-        let u = Integer::from(&big_p - &b); // (P - b)
-                                            // S_k = sum_n g_k(n) u^n b^(k - n), by Horner's rule from n = k down.
-        let sum = |g: &[Integer]| {
-            let mut acc = Integer::new();
-            let mut w = Integer::from(1);
-            for x in g.iter().rev() {
-                acc *= &u;
-                acc += Integer::from(x * &w);
-                w *= &b;
-            }
-            acc
-        };
-        let mut g = vec![Integer::from(1)];
-        let mut previous = Integer::from(1); // S_0
-        for k in 1..=l {
-            if k == l {
-                previous = sum(&g);
-            }
-            let mut next = vec![Integer::new(); g.len() + 1];
-            for (n, x) in g.iter().enumerate() {
-                next[n] += Integer::from(x * &stay);
-                next[n + 1] += Integer::from(x * &up);
-                if n > 0 {
-                    next[n - 1] += Integer::from(x * &down);
-                } else {
-                    next[0] += Integer::from(x * &wall);
-                }
-            }
-            g = next;
+        let t = Transfer::new(&a, &b, &big_p, &d);
+        let mut g = vec![Integer::from(1)]; // g_0: S_0 = 1
+        for _ in 1..l {
+            g = t.step(&g);
         }
-        let last = sum(&g);
+        let previous = t.weigh(&g); // S_{L-1}
+        let last = t.weigh(&t.step(&g)); // S_L
         (previous, last, big_p * a * b)
     }
 
@@ -299,44 +324,14 @@ mod mpa {
             });
         }
         let (a, b, big_p, d) = common(r);
-        let stay = (Integer::from(&d * 2u32) - &big_p) * &a;
-        let up = Integer::from(&d * &a);
-        let down = Integer::from(&d - &big_p) * &a;
-        let wall = Integer::from(&big_p - &a) * &d;
-        let u = Integer::from(&big_p - &b);
-        let c_step = |g: &[Integer]| {
-            let mut next = vec![Integer::new(); g.len() + 1];
-            for (n, x) in g.iter().enumerate() {
-                next[n] += Integer::from(x * &stay);
-                next[n + 1] += Integer::from(x * &up);
-                if n > 0 {
-                    next[n - 1] += Integer::from(x * &down);
-                } else {
-                    next[0] += Integer::from(x * &wall);
-                }
-            }
-            next
-        };
-        // sum_n g(n) u^n b^(L - n): every word here has L letters.
-        let sum = |g: &[Integer]| {
-            let mut acc = Integer::new();
-            let mut w = Integer::from(1);
-            for _ in g.len()..=l as usize {
-                w *= &b;
-            }
-            for x in g.iter().rev() {
-                acc *= &u;
-                acc += Integer::from(x * &w);
-                w *= &b;
-            }
-            acc
-        };
+        let t = Transfer::new(&a, &b, &big_p, &d);
+        // Every numerator is a word of L letters: L + 1 entries, as S_L's.
         let mut prefix = vec![vec![Integer::from(1)]];
         for k in 0..l as usize {
-            let next = c_step(&prefix[k]);
+            let next = t.step(&prefix[k]);
             prefix.push(next);
         }
-        let s_l = sum(&prefix[l as usize]);
+        let s_l = t.weigh(&prefix[l as usize]);
         let da = Integer::from(&d * &a);
         (1..=l as usize)
             .map(|i| {
@@ -347,9 +342,12 @@ mod mpa {
                     g[n + 1] += x;
                 }
                 for _ in i..l as usize {
-                    g = c_step(&g);
+                    g = t.step(&g);
                 }
-                Ok(Rational::from((Integer::from(&da * &sum(&g)), s_l.clone())))
+                Ok(Rational::from((
+                    Integer::from(&da * &t.weigh(&g)),
+                    s_l.clone(),
+                )))
             })
             .collect()
     }
