@@ -376,3 +376,42 @@ mod mpa {
         Ok(())
     }
 }
+
+#[cfg(all(test, feature = "mpfr"))]
+mod tests {
+    use super::{ordered_current_exact, ordered_profile_exact};
+    use crate::lattice::open::OpenRates;
+    use crate::models::parallel::open::parallel_current_exact;
+
+    #[test]
+    fn a_zero_rate_is_refused_by_the_exact_current_and_profile() {
+        // OpenRates::new takes any exact value (the ranges are the chain's check), so the
+        // closed forms check their own rates: each rate zero alone, the others 1/2.
+        let half = "1/2";
+        for (which, rates) in [
+            ("alpha", OpenRates::new(0, half, half)),
+            ("beta", OpenRates::new(half, 0, half)),
+            ("p", OpenRates::new(half, half, 0)),
+        ] {
+            let r = rates.unwrap();
+            for (what, err) in [
+                ("current", ordered_current_exact(3, &r).err()),
+                ("profile", ordered_profile_exact(3, &r).err()),
+                ("parallel current", parallel_current_exact(3, &r).err()),
+            ] {
+                let err = err.unwrap_or_else(|| panic!("{what} at {which} = 0 was not refused"));
+                assert!(
+                    err.to_string().contains("needs alpha, beta, p > 0"),
+                    "{what} at {which} = 0: {err}"
+                );
+            }
+        }
+        // The same call at positive rates is served: 1 / J_1 = 1/alpha + 1/beta - 1 (the
+        // module docs), J_1 = 1/3 at alpha = beta = 1/2.
+        let r = OpenRates::new(half, half, half).unwrap();
+        assert_eq!(
+            ordered_current_exact(1, &r).unwrap(),
+            rug::Rational::from((1, 3))
+        );
+    }
+}

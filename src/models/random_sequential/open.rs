@@ -80,8 +80,12 @@ impl OpenLaw for RandomSequential {
         }
         exits
     }
+    /// The largest `k` with `k (k + 1) / 2 <= L + 1`: particles keep their order, so the
+    /// `j`-th to leave in a step (from 0) starts at site `L - j` or farther back and needs
+    /// `j` hops before its exit, `k (k + 1) / 2` of the step's `L + 1` updates in all; a
+    /// full block at the exit makes it (exit, one hop, exit, two hops, exit, ...).
     fn max_exits_per_step(l: u64) -> u64 {
-        l + 1
+        ((8 * (u128::from(l) + 1) + 1).isqrt() as u64 - 1) / 2
     }
     fn critical_rate<T: Real>(p: &T) -> Option<T> {
         Some(p.clone() / &p.int(2))
@@ -263,5 +267,70 @@ mod dehp {
             self.assign(a);
             self.mul_assign_round(b, dir);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::RandomSequential;
+    use crate::models::open_law::OpenLaw;
+
+    /// The most exits one step of `L + 1` elementary updates can make, by dynamic
+    /// programming over every configuration (bit `i` is site `i + 1`): each update takes
+    /// any bond `0 ..= L` with every move allowed by exclusion succeeding, or none.
+    fn most_exits_by_search(l: u32) -> u64 {
+        let mut best = vec![Some(0u64); 1 << l]; // every start configuration
+        for _ in 0..=l {
+            let mut next = best.clone(); // an update that moves nothing
+            for (c, e) in best.iter().enumerate() {
+                let Some(e) = *e else { continue };
+                let mut reach = |to: usize, gain: u64| {
+                    next[to] = next[to].max(Some(e + gain));
+                };
+                if c & 1 == 0 {
+                    reach(c | 1, 0); // entry into site 1
+                }
+                if (c >> (l - 1)) & 1 == 1 {
+                    reach(c & !(1 << (l - 1)), 1); // exit from site L
+                }
+                for i in 0..l as usize - 1 {
+                    if (c >> i) & 3 == 1 {
+                        reach(c ^ (3 << i), 0); // hop from site i + 1 to i + 2
+                    }
+                }
+            }
+            best = next;
+        }
+        best.into_iter().flatten().max().unwrap()
+    }
+
+    #[test]
+    fn max_exits_per_step_is_the_most_one_step_can_make() {
+        for l in 1..=12u32 {
+            assert_eq!(
+                RandomSequential::max_exits_per_step(u64::from(l)),
+                most_exits_by_search(l),
+                "L = {l}"
+            );
+        }
+        // k (k + 1) / 2 <= L + 1 by hand: L = 2 allows 2 (3 updates), L = 5 allows 3 (6),
+        // L = 9 allows 4 (10), L = 12 still 4 (15 > 13).
+        let by_hand = [
+            (1, 1),
+            (2, 2),
+            (4, 2),
+            (5, 3),
+            (9, 4),
+            (12, 4),
+            (13, 4),
+            (14, 5),
+        ];
+        for (l, k) in by_hand {
+            assert_eq!(RandomSequential::max_exits_per_step(l), k, "L = {l}");
+        }
+        // The largest L a chain takes, without overflow: k about sqrt(2 L).
+        let big = RandomSequential::max_exits_per_step(u64::from(u32::MAX));
+        assert!(big * (big + 1) / 2 <= u64::from(u32::MAX) + 1);
+        assert!((big + 1) * (big + 2) / 2 > u64::from(u32::MAX) + 1);
     }
 }
