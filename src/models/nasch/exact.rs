@@ -644,6 +644,8 @@ mod tests {
         assert!(e.contains("L = 33"), "{e}");
         let e = encode(&[0, 16]).unwrap_err().to_string();
         assert!(e.contains("cell 1 holds 16"), "{e}");
+        // 15 is the largest value a packed cell holds (4 bits), and it round-trips.
+        assert_eq!(decode(encode(&[15, 0]).unwrap(), 2).unwrap(), vec![15, 0]);
         assert!(decode(0, 0).is_err() && decode(0, 33).is_err());
         assert!(canonical(0, 0).is_err() && megajam(33).is_err());
         let rule = NaschExact::new(2, (1, 4), None).unwrap();
@@ -658,6 +660,8 @@ mod tests {
     fn parse_names_the_text_as_typed() {
         let e = NaschExact::parse(5, "1.0", None).unwrap_err().to_string();
         assert!(e.contains("p_brake = 1.0"), "{e}");
+        // The error says which range is allowed and why 1 is not in it.
+        assert!(e.contains("[0, 1)") && e.contains("never restarts"), "{e}");
         let e = NaschExact::parse(5, "0.25", Some("2/2"))
             .unwrap_err()
             .to_string();
@@ -670,5 +674,23 @@ mod tests {
             NaschExact::parse(5, "0.25", Some("1/2")).unwrap().label(),
             "nasch vmax=5 p_brake=0.25 p0=0.5"
         );
+    }
+
+    #[test]
+    fn the_rule_reports_what_it_was_given() {
+        // p0 as given; deterministic only when no coin is ever tossed (p_brake = 0 and
+        // p0 absent or 0): slow-to-start with p0 = 1/2 tosses one at v = 0.
+        let slow = NaschExact::parse(3, "0", Some("1/2")).unwrap();
+        assert_eq!(slow.p0(), Some(&Rational::from((1, 2))));
+        assert!(!slow.is_deterministic());
+        let plain = NaschExact::parse(3, "0", None).unwrap();
+        assert_eq!(plain.p0(), None);
+        assert!(plain.is_deterministic());
+        assert!(NaschExact::parse(3, "0", Some("0"))
+            .unwrap()
+            .is_deterministic());
+        assert!(!NaschExact::parse(3, "1/4", None)
+            .unwrap()
+            .is_deterministic());
     }
 }

@@ -333,4 +333,26 @@ mod tests {
         assert!(big * (big + 1) / 2 <= u64::from(u32::MAX) + 1);
         assert!((big + 1) * (big + 2) / 2 > u64::from(u32::MAX) + 1);
     }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn the_dehp_current_refuses_what_it_cannot_take_naming_it() {
+        use super::current_exact;
+        use crate::lattice::open::OpenRates;
+        let half = "1/2";
+        let r = OpenRates::new(half, half, half).unwrap();
+        // One site: J_1 = p / (x + y) = alpha beta / (alpha + beta) = 1/4 (module docs).
+        assert_eq!(current_exact(1, &r).unwrap(), rug::Rational::from((1, 4)));
+        // The Catalan numbers take 2L - 2 in a u32: L <= 2^31 - 1.
+        for l in [0, u64::from(u32::MAX / 2) + 1] {
+            let e = current_exact(l, &r).unwrap_err().to_string();
+            assert!(e.contains(&format!("L = {l} was given")), "L = {l}: {e}");
+        }
+        // OpenRates::new takes any exact value; a zero entry or exit rate alone is refused.
+        for (a, b) in [("0", half), (half, "0")] {
+            let r = OpenRates::new(a, b, half).unwrap();
+            let e = current_exact(3, &r).unwrap_err().to_string();
+            assert!(e.contains("needs alpha > 0 and beta > 0"), "{a}, {b}: {e}");
+        }
+    }
 }
