@@ -343,6 +343,16 @@ mod tests {
         let r = OpenRates::new(half, half, half).unwrap();
         // One site: J_1 = p / (x + y) = alpha beta / (alpha + beta) = 1/4 (module docs).
         assert_eq!(current_exact(1, &r).unwrap(), rug::Rational::from((1, 4)));
+        // The streamed enclosure brackets the exact value, from L = 1 (Z_0 = 1) on.
+        for l in 1..=4 {
+            let exact = current_exact(l, &r).unwrap();
+            let (lo, hi) = super::current_enclosure(l, &r, 64);
+            assert!(
+                lo <= exact && exact <= hi && lo > 0,
+                "L = {l}: [{lo}, {hi}]"
+            );
+            assert!(hi - lo < rug::Float::with_val(64, 1e-15), "L = {l}");
+        }
         // The Catalan numbers take 2L - 2 in a u32: L <= 2^31 - 1.
         for l in [0, u64::from(u32::MAX / 2) + 1] {
             let e = current_exact(l, &r).unwrap_err().to_string();
