@@ -328,7 +328,7 @@ mod tests {
         for (l, k) in by_hand {
             assert_eq!(RandomSequential::max_exits_per_step(l), k, "L = {l}");
         }
-        // The largest L a chain takes, without overflow: k about sqrt(2 L).
+        // At L = 2^32 - 1, without overflow: k about sqrt(2 L).
         let big = RandomSequential::max_exits_per_step(u64::from(u32::MAX));
         assert!(big * (big + 1) / 2 <= u64::from(u32::MAX) + 1);
         assert!((big + 1) * (big + 2) / 2 > u64::from(u32::MAX) + 1);
