@@ -693,4 +693,19 @@ mod tests {
             .unwrap()
             .is_deterministic());
     }
+
+    #[test]
+    fn the_ring_check_takes_its_documented_largest_ring_and_vmax() {
+        // EXACT_MAX_L = 32 cells of 4 bits fill the u128; EXACT_MAX_VMAX = 14 keeps v + 1
+        // in a cell. Both edges are served, one past each is refused naming the value.
+        let top = NaschExact::new(u64::from(EXACT_MAX_VMAX), (1, 4), None).unwrap();
+        assert!(check_ring(&top, u64::from(EXACT_MAX_L), 1).is_ok());
+        let e = check_ring(&top, u64::from(EXACT_MAX_L) + 1, 1)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("L = 33, N = 1"), "{e}");
+        let past = NaschExact::new(u64::from(EXACT_MAX_VMAX) + 1, (1, 4), None).unwrap();
+        let e = check_ring(&past, 10, 3).unwrap_err().to_string();
+        assert!(e.contains("vmax = 15 was given"), "{e}");
+    }
 }
