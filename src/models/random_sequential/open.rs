@@ -351,6 +351,9 @@ mod tests {
                 lo <= exact && exact <= hi && lo > 0,
                 "L = {l}: [{lo}, {hi}]"
             );
+            // Width: a 64-bit enclosure of J < 1 from O(L) roundings of 2^-64 relative
+            // each is of order 1e-18 wide or less; 1e-15 leaves a factor 1000 for the direction
+            // changes and still fails for a missing or doubled term (of order J itself).
             assert!(hi - lo < rug::Float::with_val(64, 1e-15), "L = {l}");
         }
         // The Catalan numbers take 2L - 2 in a u32: L <= 2^31 - 1.
