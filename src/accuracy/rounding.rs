@@ -314,10 +314,12 @@ exposes, near-ties and exact ties (docs/benchmarks.md counts them for three form
     );
     for ty in FloatType::ALL {
         s.push_str(&format!("## {ty}\n\n"));
-        s.push_str(
-            "| formula | inputs | misrounded | plain | double-double | mpfr | exact | faithful | left fast path |\n\
-|---|---|---|---|---|---|---|---|---|\n",
-        );
+        let levels: Vec<&str> = Level::ALL.iter().map(|l| l.name()).collect();
+        s.push_str(&format!(
+            "| formula | inputs | misrounded | {} | left fast path |\n|{}\n",
+            levels.join(" | "),
+            "---|".repeat(levels.len() + 4)
+        ));
         for a in audits.iter().filter(|a| a.ty == ty) {
             let l = a.levels;
             s.push_str(&format!(

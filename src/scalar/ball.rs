@@ -612,6 +612,63 @@ mod tests {
     }
 
     #[test]
+    #[cfg(feature = "mpfr")]
+    fn the_root_of_a_cancelled_radicand_contains_the_exact_root() {
+        // x = (1 + 2^-30/3) - 1 = 2^-30/3: the sum with 1 rounds away the low bits of
+        // 2^-30/3 (about 2^-52/3 in f64, 2^-106/3 in double-double), so the difference's
+        // midpoint is off by far more than the root's own rounding, and the radius must
+        // carry rx / sqrt(X) (about 1e-11 in f64) below sqrt(X) = 1.8e-5 < 1. The 256-bit
+        // MPFR root of the exact rational lies inside the ball, for both midpoint types.
+        use rug::{Float, Rational};
+        fn check<M: Mid>(lead: impl Fn(&Ball<M>) -> Float) {
+            let third = Ball::<M>::exact(2f64.powi(-30)) / Ball::exact(3.0);
+            let x = (Ball::exact(1.0) + third) - Ball::exact(1.0);
+            assert!(x.rad() > 0.0 && x.rad().is_finite(), "{x:?}");
+            let s = x.sqrt();
+            let exact = Float::with_val(256, Rational::from((1, 3u64 << 30))).sqrt();
+            let err = Float::with_val(256, &exact - lead(&s)).abs().to_f64();
+            assert!(
+                err > 0.0 && err <= s.rad(),
+                "error {err:e}, radius {:e}",
+                s.rad()
+            );
+            // The propagated part is what covers it: the root's rounding alone
+            // (eta |Z|) is far smaller than the error.
+            assert!(err > 1e6 * M::ETA * s.mid().lead(), "{err:e}");
+        }
+        check::<f64>(|b| Float::with_val(256, b.mid()));
+        check::<Dd>(|b| Float::with_val(256, b.mid().hi) + b.mid().lo);
+    }
+
+    #[test]
+    fn the_root_of_an_inexact_zero_is_zero_within_the_root_of_its_radius() {
+        // (0.5 + 0) - 0.5 has midpoint 0 and a radius r (about 1e-32): the true radicand
+        // is in [0, r], so the root is in [0, sqrt(r)], and the ball says so with the
+        // slack of the radius's own rounding (1 + 2^-46), not wider.
+        let half = Ball::<Dd>::exact(0.5);
+        let zero = (half + Ball::exact(0.0)) - half;
+        let s = zero.sqrt();
+        assert_eq!(dd(&s), (0.0, 0.0));
+        let root = zero.rad().sqrt();
+        assert!(
+            s.rad() >= root && s.rad() <= root * (1.0 + 2f64.powi(-45)),
+            "{s:?}"
+        );
+        // The exact zero's root is the exact zero.
+        assert_eq!(Ball::<Dd>::exact(0.0).sqrt().rad(), 0.0);
+    }
+
+    #[test]
+    fn the_approximation_of_a_ball_is_its_leading_f64() {
+        // Real::to_f64_approx: the midpoint's leading double (display and grids).
+        let third = Ball::<Dd>::exact(1.0) / Ball::exact(3.0);
+        assert_eq!(Real::to_f64_approx(&third), 1.0 / 3.0);
+        let b = Ball::<f64>::exact(0.1) + Ball::exact(0.7);
+        assert_eq!(Real::to_f64_approx(&b), 0.1 + 0.7);
+        assert_eq!(Real::to_f64_approx(&Ball::<f64>::exact(-2.5)), -2.5);
+    }
+
+    #[test]
     fn min_and_max_pick_exactly_and_keep_the_right_radius() {
         let a = Ball::<f64>::exact(1.0) / Ball::exact(3.0) + Ball::exact(0.5); // 5/6 +- 2u
         let b = Ball::<f64>::exact(0.5);

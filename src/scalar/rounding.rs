@@ -110,9 +110,9 @@ pub fn round_correctly<F: Ieee, G: RealFn>(g: &G, args: &[F]) -> Option<(F, Leve
 fn slow_levels<F: Ieee, G: RealFn>(g: &G, args: &[F]) -> Option<(F, Level)> {
     use super::{Exact, Interval};
     let n = args.len();
-    let mut bits = 128;
     let mut tried_exact = false;
-    while bits <= 1 << 16 {
+    // 128, 256, ..., 65536 bits: each level doubles the precision.
+    for bits in (7..=16).map(|k| 1u32 << k) {
         let x = lift(args, |v| Interval::from_f64(bits, v));
         let iv = g.eval(&x[..n])?;
         if iv.is_valid() {
@@ -137,7 +137,6 @@ fn slow_levels<F: Ieee, G: RealFn>(g: &G, args: &[F]) -> Option<(F, Level)> {
                 Exact::Irrational => {}
             }
         }
-        bits *= 2;
     }
     faithful(g, args)
 }
@@ -316,6 +315,96 @@ mod tests {
         // the f32 value 1 + 2^-23 is decided at the double-double level.
         let (y, level) = round_correctly(&SumSevenths(MID32, 2f64.powi(-52)), &[0.0f32]).unwrap();
         assert_eq!((y, level), (1.0 + f32::EPSILON, Level::DoubleDouble));
+    }
+
+    #[test]
+    fn exact_zeros_are_decided_by_the_fast_levels() {
+        // 0.25 - 0.25 is exactly 0 (radius 0): the fast levels return it without the
+        // MPFR or exact levels, in both types, and the double-double deciders also take
+        // the exact 0 directly (a tie between -2^-1074 and 2^-1074 would otherwise make
+        // the half-gaps round to 0 and refuse it).
+        let (y, level) = round_correctly(&Sum(0.25, -0.25), &[0.0f64]).unwrap();
+        assert_eq!((y, level), (0.0, Level::DoubleDouble));
+        let (y, level) = round_correctly(&Sum(0.25, -0.25), &[0.0f32]).unwrap();
+        assert_eq!((y, level), (0.0, Level::Plain));
+        let zero = Ball::<Dd>::exact(0.25) - Ball::exact(0.25);
+        assert_eq!((zero.mid().hi, zero.rad()), (0.0, 0.0));
+        assert_eq!(decide_dd_f64(&zero), Some(0.0));
+        assert_eq!(decide_dd_f32(&zero), Some(0.0));
+        // The exact zero is +0 whatever the midpoint's sign (the golden tables print the
+        // bits: -0x0p+0 is not 0x0p+0).
+        let minus = Ball::<Dd>::exact(-0.0);
+        assert_eq!(decide_dd_f64(&minus).map(f64::to_bits), Some(0));
+        assert_eq!(decide_dd_f32(&minus).map(f32::to_bits), Some(0));
+        assert_eq!(
+            decide_f64_f32(&Ball::exact(-0.0)).map(f32::to_bits),
+            Some(0)
+        );
+    }
+
+    /// `sqrt(x)` of the first argument.
+    struct Root;
+    impl RealFn for Root {
+        fn eval<T: Real>(&self, args: &[T]) -> Option<T> {
+            Some(args.first()?.clone().sqrt())
+        }
+    }
+
+    /// `a / ((x / 7) 7 - x)`: exactly `a / 0`, but no interval of the divisor is the
+    /// point 0 (1/7 is not a binary fraction), so only the exact level sees it.
+    struct OverZero(f64);
+    impl RealFn for OverZero {
+        fn eval<T: Real>(&self, args: &[T]) -> Option<T> {
+            let x = args.first()?;
+            let seven = x.int(7);
+            Some(x.f64_like(self.0) / &(x.clone() / &seven * &seven - x))
+        }
+    }
+
+    #[test]
+    fn values_below_the_balls_ranges_are_decided_by_mpfr() {
+        // The double-double ball refuses inputs below 2^-900, and sqrt(2 10^-300) is
+        // irrational, so the exact level cannot decide it: the 128-bit MPFR interval
+        // must. IEEE's sqrt is correctly rounded: the reference. (No f32 input is
+        // below the plain f64 ball's range, 2^-960.)
+        let (y, level) = round_correctly(&Root, &[2e-300f64]).unwrap();
+        assert_eq!((y, level), (f64::sqrt(2e-300), Level::Mpfr));
+    }
+
+    #[test]
+    fn exact_infinities_keep_their_sign() {
+        // a / 0 is exactly infinite with the sign of a, decided by the exact level (no
+        // ball or interval of the divisor excludes 0 or is the point 0); 0 / 0 has no
+        // value.
+        for (a, want) in [(1.0, f64::INFINITY), (-2.0, f64::NEG_INFINITY)] {
+            let (y, level) = round_correctly(&OverZero(a), &[1.0f64]).unwrap();
+            assert_eq!((y, level), (want, Level::Exact), "{a} / 0");
+            let (y, level) = round_correctly(&OverZero(a), &[1.0f32]).unwrap();
+            assert_eq!((y as f64, level), (want, Level::Exact), "{a} / 0 in f32");
+        }
+        assert_eq!(round_correctly(&OverZero(0.0), &[1.0f64]), None);
+    }
+
+    #[test]
+    fn a_ball_touching_a_midpoint_decides_nothing() {
+        // The offset s +- t must lie strictly inside (-dn, up): a ball whose edge is
+        // exactly on the half-gap may hold the midpoint itself, where ties to even can
+        // pick the other neighbour.
+        assert!(strictly_inside(0.0, 0.5, 1.0, 1.0));
+        assert!(!strictly_inside(0.0, 1.0, 1.0, 2.0), "lower edge on -dn");
+        assert!(!strictly_inside(0.0, 1.0, 2.0, 1.0), "upper edge on up");
+        assert!(!strictly_inside(0.0, f64::NAN, 1.0, 1.0));
+        assert!(!strictly_inside(0.0, f64::INFINITY, 1.0, 1.0));
+    }
+
+    #[test]
+    fn the_level_names_are_the_report_columns() {
+        // docs/rounding.md's columns, in the order of Level::ALL.
+        let names: Vec<&str> = Level::ALL.iter().map(|l| l.name()).collect();
+        assert_eq!(
+            names,
+            ["plain", "double-double", "mpfr", "exact", "faithful"]
+        );
     }
 
     #[test]

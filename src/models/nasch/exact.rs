@@ -406,17 +406,13 @@ pub fn kernel_by_coins(rule: &NaschExact, l: u32, s: Cells) -> Result<Vec<Transi
             } else {
                 prob *= Rational::from(1) - q;
             }
+            // The empty cells ahead, up to the next car (the car's own cell ends the
+            // scan on a ring it is alone on: gap = L - 1).
             let mut gap = 0;
-            while gap + 1 < lu && old[(i + gap + 1) % lu] == 0 {
+            while old[(i + gap + 1) % lu] == 0 {
                 gap += 1;
             }
-            let mut u = v + 1;
-            if u > rule.vmax {
-                u = rule.vmax;
-            }
-            if u > gap as u32 {
-                u = gap as u32;
-            }
+            let mut u = (v + 1).min(rule.vmax).min(gap as u32);
             if heads && u > 0 {
                 u -= 1;
             }
@@ -654,6 +650,35 @@ mod tests {
             .to_string();
         assert!(e.contains("N = 17"), "{e}");
         assert!(kernel(&rule, 40, 0).is_err());
+    }
+
+    #[test]
+    fn the_coin_kernel_takes_its_documented_sixteen_cars() {
+        // N <= 16 cars: 16 cars at speed 1 on every other cell of L = 32, each with one
+        // empty cell ahead, so each of the 2^16 coin vectors has its own outcome; the
+        // enumeration equals the product construction. (17 cars are refused above.)
+        let rule = NaschExact::new(2, (1, 4), None).unwrap();
+        let cells: Vec<u32> = (0..32).map(|i| if i % 2 == 0 { 2 } else { 0 }).collect();
+        let s = encode(&cells).unwrap();
+        let by_coins = kernel_by_coins(&rule, 32, s).unwrap();
+        assert_eq!(by_coins.len(), 1 << 16);
+        assert_eq!(by_coins, kernel(&rule, 32, s).unwrap());
+    }
+
+    #[test]
+    fn the_velocity_is_the_flow_times_l_over_n() {
+        // vmax = 1 is the parallel rule with p = 1 - p_brake: L = 10, N = 5, p = 1/2 has
+        // J = 535/3340 (DESIGN.md 2.3, as in `solve`'s example), so v = J L / N = 107/334.
+        let rule = NaschExact::new(1, (1, 2), None).unwrap();
+        let s = solve(&rule, 10, 5).unwrap();
+        assert_eq!(s.flow().unwrap(), Rational::from((535, 3340)));
+        assert_eq!(s.velocity().unwrap(), Rational::from((107, 334)));
+        // Deterministic NaSch (p_brake = 0) below rho = 1/(vmax + 1) flows freely: every
+        // car at vmax, v = 2 and J = rho vmax = 3/5 for L = 10, N = 3, vmax = 2.
+        let rule = NaschExact::new(2, (0, 1), None).unwrap();
+        let s = solve(&rule, 10, 3).unwrap();
+        assert_eq!(s.velocity().unwrap(), 2);
+        assert_eq!(s.flow().unwrap(), Rational::from((3, 5)));
     }
 
     #[test]
