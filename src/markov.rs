@@ -1093,6 +1093,36 @@ mod tests {
     }
 
     #[test]
+    fn the_prime_test_agrees_with_a_sieve_and_with_gmp() {
+        // Miller-Rabin with bases 2, 7, 61 is exact below 4 759 123 141 (Jaeschke, Math.
+        // Comp. 61 (1993) 915). Against the sieve of Eratosthenes below 2^16 (downward,
+        // so 2 is met before 0 and 1), which holds the strong pseudoprimes to base 2
+        // (2047, 3277, 4033, 4681, 8321) and the Carmichael numbers 561, 1105, 1729; and
+        // against GMP's test next to 2^20 and 2^31, the ends of `primes`.
+        const N: usize = 1 << 16;
+        let mut sieve = vec![true; N];
+        sieve[0] = false;
+        sieve[1] = false;
+        for i in 2..N {
+            if sieve[i] {
+                for j in (i * i..N).step_by(i) {
+                    sieve[j] = false;
+                }
+            }
+        }
+        for n in (0..N).rev() {
+            assert_eq!(is_prime_u32(n as u64), sieve[n], "{n}");
+        }
+        let near = |a: u64, b: u64| (a..b).map(|n| (n, Integer::from(n).is_probably_prime(40)));
+        for (n, gmp) in
+            near((1 << 20) - 500, (1 << 20) + 500).chain(near((1 << 31) - 1000, 1 << 31))
+        {
+            assert_eq!(is_prime_u32(n), gmp != rug::integer::IsPrime::No, "{n}");
+        }
+        assert!(is_prime_u32((1 << 31) - 1) && !is_prime_u32(46_337 * 46_337));
+    }
+
+    #[test]
     fn a_reducible_chain_is_an_error() {
         let rows = vec![vec![(0, 1.0, 1.0)], vec![(1, 0.0, 1.0)]];
         assert!(additive_functional(&rows, &[0.5, 0.5], 3).is_err());
