@@ -149,9 +149,10 @@ fn is_prime_u32(n: u64) -> bool {
 }
 
 #[cfg(feature = "mpfr")]
-/// The primes below `2^31`, downward.
+/// The primes below `2^31`, downward (a lift combines at most `2^14 + 1` of them; about
+/// `5 10^7` primes lie between `2^30` and `2^31`).
 fn primes() -> impl Iterator<Item = u64> {
-    (1u64 << 20..1u64 << 31).rev().filter(|&n| is_prime_u32(n))
+    (2..1u64 << 31).rev().filter(|&n| is_prime_u32(n))
 }
 
 #[cfg(feature = "mpfr")]
@@ -1098,7 +1099,7 @@ mod tests {
         // Comp. 61 (1993) 915). Against the sieve of Eratosthenes below 2^16 (downward,
         // so 2 is met before 0 and 1), which holds the strong pseudoprimes to base 2
         // (2047, 3277, 4033, 4681, 8321) and the Carmichael numbers 561, 1105, 1729; and
-        // against GMP's test next to 2^20 and 2^31, the ends of `primes`.
+        // against GMP's test next to 2^20 and below 2^31, where `primes` starts.
         const N: usize = 1 << 16;
         let mut sieve = vec![true; N];
         sieve[0] = false;
