@@ -10,7 +10,10 @@
 //! by rational reconstruction, and accepted only after the lifted vector is **verified
 //! exactly** in integer arithmetic (`pi P = pi` on `C`, `sum pi = 1`): a wrong lift is
 //! rejected and more primes are taken, so the result never depends on the primes being
-//! "lucky". This avoids the coefficient growth of rational elimination. The elimination
+//! "lucky", until the modulus passes Hadamard's bound on the law's numerators and
+//! denominators (`LiftBound`), where the lift is certain: a failure there is an error
+//! (rows that are not a stochastic kernel), not a longer search. This avoids the
+//! coefficient growth of rational elimination. The elimination
 //! is dense in the class size `s` (`O(s^3)` per prime).
 
 use crate::error::Error;
@@ -149,8 +152,8 @@ fn is_prime_u32(n: u64) -> bool {
 }
 
 #[cfg(feature = "mpfr")]
-/// The primes below `2^31`, downward (a lift combines at most `2^14 + 1` of them; about
-/// `5 10^7` primes lie between `2^30` and `2^31`).
+/// The primes below `2^31`, downward (a lift combines as many as [`LiftBound`] needs,
+/// one per 30 bits of Hadamard's bound; about `5 10^7` lie between `2^30` and `2^31`).
 fn primes() -> impl Iterator<Item = u64> {
     (2..1u64 << 31).rev().filter(|&n| is_prime_u32(n))
 }
@@ -307,12 +310,17 @@ fn lift(rows: &[Row], class: &[usize], solve: ModSolve) -> Result<Vec<Rational>,
     if class.len() == 1 {
         return Ok(vec![Rational::from(1)]);
     }
+    let bound = LiftBound::of(rows, class, &local);
     let mut residues: Vec<Integer> = vec![Integer::new(); class.len()];
     let mut modulus = Integer::from(1);
-    let mut used = 0usize;
+    let (mut used, mut skipped) = (0usize, 0u64);
     let mut last_probe: Option<Rational> = None;
     for m in primes() {
         let Some(x) = solve(rows, class, &local, m) else {
+            skipped += 1;
+            if skipped > bound.max_skipped {
+                break;
+            }
             continue;
         };
         // CRT: residues <- residues + modulus ((x - residues) modulus^-1 mod m).
@@ -326,9 +334,11 @@ fn lift(rows: &[Row], class: &[usize], solve: ModSolve) -> Result<Vec<Rational>,
         used += 1;
         // Try the full lift (and its exact verification) once a probe component
         // reconstructs to the same fraction at two consecutive primes: far fewer primes
-        // than a fixed schedule, and the verification still decides.
+        // than a fixed schedule, and the verification still decides. Past the bound
+        // the lift is certain, so a failed verification there ends the search.
+        let sure = modulus.significant_bits() > bound.modulus_bits;
         let probe = reconstruct(&residues[0], &modulus);
-        if used >= 2 && probe.is_some() && probe == last_probe {
+        if sure || (used >= 2 && probe.is_some() && probe == last_probe) {
             let lifted: Option<Vec<Rational>> =
                 residues.iter().map(|r| reconstruct(r, &modulus)).collect();
             if let Some(pi) = lifted {
@@ -336,15 +346,88 @@ fn lift(rows: &[Row], class: &[usize], solve: ModSolve) -> Result<Vec<Rational>,
                     return Ok(pi);
                 }
             }
+            if sure {
+                break;
+            }
         }
         last_probe = probe;
-        if used > 1 << 14 {
-            break;
-        }
     }
     Err(Error::Unsupported {
-        reason: "the stationary law was not reconstructed".into(),
+        reason: format!(
+            "the stationary law of a class of {} states was not reconstructed within the \
+             Hadamard bound ({used} primes used, {skipped} refused): the rows are not a \
+             stochastic kernel with a unique law on the class",
+            class.len()
+        ),
     })
+}
+
+#[cfg(feature = "mpfr")]
+/// When the lift of [`stationary`] is certain, by Cramer's rule and Hadamard's
+/// inequality. Scale each equation `j` of the system `A pi = e` (see
+/// [`stationary_sparse`]) by the lcm `D_j` of its denominators to integers `B`: then
+/// `pi_i = det(B_i) / det(B)` (`B_i`: column `i` replaced by `e`, which shrinks no row),
+/// so every component in lowest terms `n / d` has `n^2, d^2 <= H2 = prod_j ||B_j||^2 <
+/// 2^b`, `b = sum_j bits(||B_j||^2)`. `reconstruct` modulo an odd `M` returns every
+/// fraction with `|n|, d <= sqrt(M / 2)`, so a modulus of more than `b + 2` bits (`M >=
+/// 2^(b+2) > 4 H2`) recovers `pi` exactly, and the verification must pass.
+///
+/// A prime is refused (the solve returns `None`) when it divides a denominator (at most
+/// `bits(prod D'_j) / 30` primes above `2^30`, `D'_j` the lcm of all of equation `j`'s
+/// denominators) or `det(B)` (at most `bits(H2) / 60`), or when Wiedemann's random
+/// projection fails (probability about `2 s / m < 2^-10` per prime): 32 more refusals are
+/// allowed for that.
+struct LiftBound {
+    /// `b + 2`: the lift is certain once the modulus has more bits than this.
+    modulus_bits: u32,
+    /// The most refused primes a stochastic kernel can cause.
+    max_skipped: u64,
+}
+
+#[cfg(feature = "mpfr")]
+impl LiftBound {
+    fn of(rows: &[Row], class: &[usize], local: &[usize]) -> LiftBound {
+        let s = class.len();
+        // D_j over every entry of column j of P (the denominators `reduce` reads).
+        let mut den = vec![Integer::from(1); s];
+        for &v in class {
+            for (w, q) in &rows[v] {
+                den[local[*w]].lcm_mut(q.denom());
+            }
+        }
+        // ||B_j||^2 for the equations j < s - 1: D_j (P_ij - delta_ij) over i; the last
+        // equation is sum pi = 1, norm^2 = s.
+        let mut norm2 = vec![Integer::new(); s - 1];
+        let mut diagonal = vec![false; s - 1];
+        for (i, &v) in class.iter().enumerate() {
+            for (w, q) in &rows[v] {
+                let j = local[*w];
+                if j < s - 1 {
+                    let a = if j == i {
+                        diagonal[j] = true;
+                        Rational::from(q - 1u32)
+                    } else {
+                        q.clone()
+                    };
+                    let b = a.numer() * Integer::from(&den[j] / a.denom());
+                    norm2[j] += Integer::from(b.square_ref());
+                }
+            }
+        }
+        let mut bits = u64::from(Integer::from(s).significant_bits());
+        for (j, n2) in norm2.iter_mut().enumerate() {
+            if !diagonal[j] {
+                // P_jj = 0: the entry -1, times D_j.
+                *n2 += Integer::from(den[j].square_ref());
+            }
+            bits += u64::from(n2.significant_bits());
+        }
+        let den_bits: u64 = den.iter().map(|d| u64::from(d.significant_bits())).sum();
+        LiftBound {
+            modulus_bits: u32::try_from(bits + 2).unwrap_or(u32::MAX),
+            max_skipped: (den_bits + bits / 2) / 30 + 1 + 32,
+        }
+    }
 }
 
 #[cfg(feature = "mpfr")]
@@ -1091,6 +1174,69 @@ mod tests {
             .collect();
         let af64 = additive_functional(&rows64, &[2.0 / 3.0, 1.0 / 3.0], 5).unwrap();
         assert!((af64.variance - 10.0 / 9.0).abs() < 1e-14);
+    }
+
+    /// The exact rational `n / d` (the module's `q` gives an `Exact`).
+    fn r(n: i64, d: i64) -> Rational {
+        Rational::from((n, d))
+    }
+
+    #[test]
+    fn the_lift_bound_is_hadamards_and_holds() {
+        // P = [[1/2, 1/2], [1/3, 2/3]]: pi = (2/5, 3/5). The equations scaled to
+        // integers (D_0 = lcm(2, 3) = 6): B = [[6 (1/2 - 1), 6 (1/3)], [1, 1]] =
+        // [[-3, 2], [1, 1]], det B = -5, H2 = (9 + 4) 2 = 26 >= 25 (nearly tight).
+        // b = bits(13) + bits(2) = 6, so the lift is certain past 8 bits; the refusals:
+        // (bits(6) + bits(6) + 6 / 2) / 30 + 1 + 32 = 33.
+        let rows: Vec<Row> = vec![
+            vec![(0, r(1, 2)), (1, r(1, 2))],
+            vec![(0, r(1, 3)), (1, r(2, 3))],
+        ];
+        let bound = LiftBound::of(&rows, &[0, 1], &[0, 1]);
+        assert_eq!((bound.modulus_bits, bound.max_skipped), (8, 33));
+        assert_eq!(stationary(&rows, &[0, 1]).unwrap(), vec![r(2, 5), r(3, 5)]);
+        assert_eq!(
+            stationary_sparse(&rows, &[0, 1]).unwrap(),
+            vec![r(2, 5), r(3, 5)]
+        );
+        // A state without a self-loop has the diagonal entry -1 (D = 1 here):
+        // P = [[0, 1], [1/2, 1/2]], B = [[-1, 1/2 2], [1, 1]] = [[-2, 1], [1, 1]] with
+        // D_0 = 2: H2 = 5 2 = 10, b = 3 + 2.
+        let rows: Vec<Row> = vec![vec![(1, r(1, 1))], vec![(0, r(1, 2)), (1, r(1, 2))]];
+        assert_eq!(LiftBound::of(&rows, &[0, 1], &[0, 1]).modulus_bits, 7);
+        assert_eq!(stationary(&rows, &[0, 1]).unwrap(), vec![r(1, 3), r(2, 3)]);
+    }
+
+    #[test]
+    fn rows_that_are_not_a_kernel_fail_at_the_bound_instead_of_searching() {
+        // Row 0 sums to 3/4: A pi = e has a solution, but it is not stationary (the
+        // dropped equation fails), so no modulus verifies. Past Hadamard's bound the
+        // lift stops with an error naming the class, after a few primes (the old search
+        // took up to 2^14 of them).
+        let rows: Vec<Row> = vec![
+            vec![(0, r(1, 2)), (1, r(1, 4))],
+            vec![(0, r(1, 3)), (1, r(2, 3))],
+        ];
+        for e in [
+            stationary(&rows, &[0, 1]),
+            stationary_sparse(&rows, &[0, 1]),
+        ] {
+            let e = e.unwrap_err().to_string();
+            assert!(
+                e.contains("class of 2 states") && e.contains("not a stochastic"),
+                "{e}"
+            );
+            let used: u64 = e
+                .split(" primes used")
+                .next()
+                .unwrap()
+                .rsplit('(')
+                .next()
+                .unwrap()
+                .parse()
+                .unwrap();
+            assert!(used <= 3, "{e}");
+        }
     }
 
     #[test]
