@@ -108,6 +108,15 @@ pub const CONFIGURATIONS_MAX_L: u32 = 30;
 /// `C(l, n)` configurations (4 bytes each) do not fit in the memory the process may use
 /// ([`crate::memory::check_fits`]).
 pub fn configurations(l: u32, n: u32) -> Result<Vec<u32>, Error> {
+    configurations_within(l, n, crate::memory::available_bytes())
+}
+
+/// [`configurations`] against a given memory limit (`None`: no limit known).
+fn configurations_within(
+    l: u32,
+    n: u32,
+    limit: Option<crate::memory::Limit>,
+) -> Result<Vec<u32>, Error> {
     if l > CONFIGURATIONS_MAX_L || n > l {
         return Err(Error::BadRing {
             reason: format!(
@@ -116,9 +125,10 @@ pub fn configurations(l: u32, n: u32) -> Result<Vec<u32>, Error> {
         });
     }
     let count = (0..n).fold(1u64, |acc, i| acc * u64::from(l - i) / u64::from(i + 1));
-    crate::memory::check_fits(
+    crate::memory::check_fits_within(
         &format!("the C({l}, {n}) = {count} configurations"),
         count.saturating_mul(4),
+        limit,
     )?;
     if n == 0 {
         return Ok(vec![0]);
@@ -153,5 +163,38 @@ mod tests {
         assert!(configurations(31, 2).is_err() && configurations(5, 6).is_err());
         assert_eq!(configurations(3, 0).unwrap(), vec![0]);
         assert_eq!(configurations(3, 3).unwrap(), vec![0b111]);
+    }
+
+    #[test]
+    fn the_enumeration_takes_its_documented_largest_ring_and_states_its_cost() {
+        // L = 30 is served (bit 29 is the last cell), L = 31 refused naming it.
+        let one = configurations(30, 1).unwrap();
+        assert_eq!(one.len(), 30);
+        assert_eq!((one[0], one[29]), (1, 1 << 29));
+        assert_eq!(configurations(30, 29).unwrap().len(), 30);
+        assert!(configurations(31, 1)
+            .unwrap_err()
+            .to_string()
+            .contains("L = 31"));
+        // The estimate before allocating: C(30, 15) = 155117520 (by hand: 30! / (15!)^2),
+        // 4 bytes each, against a limit of 1 MB.
+        let small = || {
+            Some(crate::memory::Limit {
+                bytes: 1_000_000,
+                source: "a test",
+            })
+        };
+        let e = configurations_within(30, 15, small())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("C(30, 15) = 155117520 configurations") && e.contains("(620470080 bytes)"),
+            "{e}"
+        );
+        let e = configurations_within(24, 12, small())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("C(24, 12) = 2704156 configurations"), "{e}");
+        assert_eq!(configurations_within(20, 3, small()).unwrap().len(), 1140);
     }
 }
