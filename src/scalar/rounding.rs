@@ -321,8 +321,8 @@ mod tests {
     fn exact_zeros_are_decided_by_the_fast_levels() {
         // 0.25 - 0.25 is exactly 0 (radius 0): the fast levels return it without the
         // MPFR or exact levels, in both types, and the double-double deciders also take
-        // the exact 0 directly (a tie between -2^-1074 and 2^-1074 would otherwise make
-        // the half-gaps round to 0 and refuse it).
+        // the exact 0 directly (half of 2^-1074 rounds to 0 in f64, so without that
+        // early return both half-gaps around 0 would be 0 and the zero refused).
         let (y, level) = round_correctly(&Sum(0.25, -0.25), &[0.0f64]).unwrap();
         assert_eq!((y, level), (0.0, Level::DoubleDouble));
         let (y, level) = round_correctly(&Sum(0.25, -0.25), &[0.0f32]).unwrap();
