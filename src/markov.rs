@@ -1267,6 +1267,21 @@ mod tests {
             assert_eq!(is_prime_u32(n), gmp != rug::integer::IsPrime::No, "{n}");
         }
         assert!(is_prime_u32((1 << 31) - 1) && !is_prime_u32(46_337 * 46_337));
+        // The Carmichael numbers 19 199 271 = 1024651 and 43 127 211 = 1152271 (no
+        // factor up to 13) pass a Fermat test to every coprime base, 2, 7 and 61 among them:
+        // only the square-root steps of Miller-Rabin find them composite.
+        for (n, factors) in [
+            (1_024_651u64, [19u64, 199, 271]),
+            (1_152_271, [43, 127, 211]),
+        ] {
+            assert_eq!(factors.iter().product::<u64>(), n);
+            assert!([2u64, 7, 61].iter().all(|&a| pow_mod(a, n - 1, n) == 1));
+            assert!(!is_prime_u32(n), "{n}");
+        }
+        // 151 751 28351 = 3215031751, a strong pseudoprime to the bases 2, 3, 5 and 7
+        // (Jaeschke's table): only the base 61 exposes it.
+        assert_eq!(151u64 * 751 * 28_351, 3_215_031_751);
+        assert!(!is_prime_u32(3_215_031_751));
     }
 
     #[test]

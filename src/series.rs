@@ -392,6 +392,30 @@ mod tests {
         assert!(e.value.relative_width() < 1e-13, "{}", e.value);
     }
 
+    #[test]
+    fn sums_beyond_2_to_the_600_are_rescaled_and_still_enclosed() {
+        // sum_{i=0}^{1000} 2^i = 2^1001 - 1: the running sum passes 2^600 at i = 600 and
+        // is divided by 2^600 once (it ends near 2^401), so the result is value 2^600
+        // with value containing 2^401 - 2^-600, just below 2^401.
+        let coins = SmallRational::new(1, 2).unwrap().coins();
+        let doubling = Series {
+            n: 1000,
+            ratio: Box::new(|_| Term::new(CoinWeight::One, (2, 1), (1, 1))),
+            c0: 1,
+            slope: 0,
+            coins,
+        };
+        let e = doubling.enclosure();
+        assert_eq!(e.scale, 600);
+        let top = 2f64.powi(401);
+        assert!(
+            e.value.lo() < top && e.value.hi() >= top * (1.0 - f64::EPSILON),
+            "{}",
+            e.value
+        );
+        assert!(e.value.relative_width() < 1e-12, "{}", e.value);
+    }
+
     #[cfg(feature = "mpfr")]
     #[test]
     fn binary_splitting_matches_the_running_sum() {
