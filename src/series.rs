@@ -416,6 +416,47 @@ mod tests {
         assert!(e.value.relative_width() < 1e-12, "{}", e.value);
     }
 
+    #[test]
+    fn the_enclosure_stops_when_the_tail_is_below_2_to_the_minus_60() {
+        // sum_{i=0}^{n} 2^-i: the tail after term i is bounded by t_i r / (1 - r) = 2^-i,
+        // tried every 32 terms with the next ratio r(i + 1); it falls below 2^-60 of the
+        // sum (about 2) at i = 64. So the ratio is read at 1..=64 and at 33 and 65 for
+        // the two tries, and the result (tail added above) contains 2 - 2^-n.
+        let coins = SmallRational::new(1, 2).unwrap().coins();
+        let read = std::cell::RefCell::new(Vec::new());
+        let halving = |n| Series {
+            n,
+            ratio: Box::new(|i| {
+                read.borrow_mut().push(i);
+                Term::new(CoinWeight::One, (1, 1), (2, 1))
+            }),
+            c0: 1,
+            slope: 0,
+            coins: coins.clone(),
+        };
+        let e = halving(1000).enclosure();
+        let mut want: Vec<u64> = (1..=64).chain([33, 65]).collect();
+        want.sort_unstable();
+        let mut got = read.take();
+        got.sort_unstable();
+        assert_eq!(got, want);
+        assert_eq!(e.scale, 0);
+        assert!(
+            e.value.lo() < 2.0 && e.value.hi() >= 2.0 - f64::EPSILON,
+            "{}",
+            e.value
+        );
+        // A series that ends on a multiple of 32 is not tried there: the ratio is never
+        // read beyond its last term.
+        let e = halving(64).enclosure();
+        assert_eq!(read.take().into_iter().max(), Some(64));
+        assert!(
+            e.value.lo() < 2.0 && e.value.hi() >= 2.0 - f64::EPSILON,
+            "{}",
+            e.value
+        );
+    }
+
     #[cfg(feature = "mpfr")]
     #[test]
     fn binary_splitting_matches_the_running_sum() {
