@@ -176,6 +176,7 @@ fn solve_mod(rows: &[Row], class: &[usize], local: &[usize], m: u64) -> Option<V
     // a[j][i]: coefficient of pi_i in equation j; equation s-1 is sum pi = 1.
     let mut a = vec![vec![0u64; s + 1]; s];
     for (i, &v) in class.iter().enumerate() {
+        a[s - 1][i] = 1;
         for (w, q) in &rows[v] {
             let j = local[*w];
             if j < s - 1 {
@@ -185,7 +186,6 @@ fn solve_mod(rows: &[Row], class: &[usize], local: &[usize], m: u64) -> Option<V
         if i < s - 1 {
             a[i][i] = (a[i][i] + m - 1) % m;
         }
-        a[s - 1][i] = 1;
     }
     a[s - 1][s] = 1;
     for col in 0..s {

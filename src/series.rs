@@ -417,6 +417,33 @@ mod tests {
     }
 
     #[test]
+    fn a_series_of_one_term_is_its_head() {
+        // n = 0: S = c(0) t_0 = c0, whatever r(1) would be (here 7/5 p, never read).
+        let coins = SmallRational::new(3, 4).unwrap().coins();
+        let one = Series {
+            n: 0,
+            ratio: Box::new(|i| Term::new(CoinWeight::P, (7, 31 - i), (5, i))),
+            c0: 5,
+            slope: 3,
+            coins,
+        };
+        let e = one.enclosure();
+        assert_eq!((e.value.lo(), e.value.hi(), e.scale), (5.0, 5.0, 0));
+        #[cfg(feature = "mpfr")]
+        {
+            let coins = Coins::exact(&Rational::from((3, 4)));
+            let one = Series {
+                n: 0,
+                ratio: Box::new(|i| Term::new(CoinWeight::P, (7, 31 - i), (5, i))),
+                c0: 5,
+                slope: 3,
+                coins,
+            };
+            assert_eq!(one.exact(), 5);
+        }
+    }
+
+    #[test]
     fn the_enclosure_stops_when_the_tail_is_below_2_to_the_minus_60() {
         // sum_{i=0}^{n} 2^-i: the tail after term i is bounded by t_i r / (1 - r) = 2^-i,
         // tried every 32 terms with the next ratio r(i + 1); it falls below 2^-60 of the
