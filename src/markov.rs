@@ -184,7 +184,8 @@ fn solve_mod(rows: &[Row], class: &[usize], local: &[usize], m: u64) -> Option<V
             }
         }
         if i < s - 1 {
-            a[i][i] = (a[i][i] + m - 1) % m;
+            // P_ii - 1 modulo m.
+            a[i][i] = if a[i][i] == 0 { m - 1 } else { a[i][i] - 1 };
         }
     }
     a[s - 1][s] = 1;

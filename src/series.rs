@@ -444,7 +444,7 @@ mod tests {
     }
 
     #[test]
-    fn the_enclosure_stops_when_the_tail_is_below_2_to_the_minus_60() {
+    fn the_enclosures_stop_when_the_tail_bound_is_negligible() {
         // sum_{i=0}^{n} 2^-i: the tail after term i is bounded by t_i r / (1 - r) = 2^-i,
         // tried every 32 terms with the next ratio r(i + 1); it falls below 2^-60 of the
         // sum (about 2) at i = 64. So the ratio is read at 1..=64 and at 33 and 65 for
@@ -482,6 +482,31 @@ mod tests {
             "{}",
             e.value
         );
+        // The MPFR enclosure at 64 bits stops below 2^-(64 + 8) of the sum: at i = 96,
+        // after tries at 32 and 64 (reading 33, 65 and 97 for them).
+        #[cfg(feature = "mpfr")]
+        {
+            let halving = |n| Series {
+                n,
+                ratio: Box::new(|i| {
+                    read.borrow_mut().push(i);
+                    Term::new(CoinWeight::One, (1, 1), (2, 1))
+                }),
+                c0: 1,
+                slope: 0,
+                coins: Coins::exact(&Rational::from((1, 2))),
+            };
+            let (lo, hi) = halving(1000).enclose(64);
+            let mut want: Vec<u64> = (1..=96).chain([33, 65, 97]).collect();
+            want.sort_unstable();
+            let mut got = read.take();
+            got.sort_unstable();
+            assert_eq!(got, want);
+            let exact = Rational::from(2) - Rational::from((1, Integer::from(1) << 1000u32));
+            assert!(lo <= exact && hi >= exact, "{lo} {hi}");
+            let _ = halving(64).enclose(64);
+            assert_eq!(read.take().into_iter().max(), Some(64));
+        }
     }
 
     #[cfg(feature = "mpfr")]
