@@ -1241,6 +1241,41 @@ mod tests {
     }
 
     #[test]
+    fn rational_reconstruction_recovers_every_fraction_within_its_bound() {
+        // M = p1 p2, the first two primes of `primes`, and bound = isqrt(M / 2): every
+        // n / d with |n|, d <= bound, gcd(d, M) = 1, comes back from n d^-1 mod M
+        // (Wang's theorem: von zur Gathen and Gerhard, Modern Computer Algebra, Thm
+        // 5.26), at both ends of the bound too; the residue of 1 / (bound + 1) has no
+        // fraction within the bound (|r (bound + 1) - t| < M forces r = 0), so none.
+        let mut ps = primes();
+        let m = Integer::from(ps.next().unwrap()) * ps.next().unwrap();
+        let bound = Integer::from(&m / 2u32).sqrt();
+        let residue = |n: &Integer, d: &Integer| -> Integer {
+            let inv = Integer::from(d.invert_ref(&m).unwrap());
+            (n * inv).modulo(&m)
+        };
+        let b = bound.clone();
+        let b1 = Integer::from(&bound - 1u32);
+        let cases: Vec<(Integer, Integer)> = vec![
+            (1.into(), 1.into()),
+            ((-1).into(), 1.into()),
+            (2.into(), 3.into()),
+            ((-5).into(), 7.into()),
+            (b.clone(), 1.into()),
+            (Integer::from(-&b), 1.into()),
+            (1.into(), b.clone()),
+            (b1.clone(), b.clone()),
+            (Integer::from(-&b1), b.clone()),
+        ];
+        for (n, d) in cases {
+            let want = Rational::from((n.clone(), d.clone()));
+            assert_eq!(reconstruct(&residue(&n, &d), &m), Some(want), "{n} / {d}");
+        }
+        let past = Integer::from(&bound + 1u32);
+        assert_eq!(reconstruct(&residue(&Integer::from(1), &past), &m), None);
+    }
+
+    #[test]
     fn the_prime_test_agrees_with_a_sieve_and_with_gmp() {
         // Miller-Rabin with bases 2, 7, 61 is exact below 4 759 123 141 (Jaeschke, Math.
         // Comp. 61 (1993) 915). Against the sieve of Eratosthenes below 2^16 (downward,
