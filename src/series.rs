@@ -511,6 +511,59 @@ mod tests {
 
     #[cfg(feature = "mpfr")]
     #[test]
+    fn a_slowly_decaying_sum_keeps_its_whole_tail() {
+        // sum_{i=0}^{n} r^i with r = 1023/1024, n = 10^5: the tail bound t r / (1 - r) is
+        // about 1023 t, so the early exit waits until 1023 t is below 2^-(bits + 8) of
+        // the sum; a bound that forgot the 1 / (1 - r) would stop with about 2^-61 of the
+        // sum missing, thousands of ulps at 64 bits. Exact: (1 - r^(n+1)) / (1 - r).
+        use rug::ops::Pow;
+        fn slow<W>(n: u64, coins: Coins<W>) -> Series<'static, W> {
+            Series {
+                n,
+                ratio: Box::new(|_| Term::new(CoinWeight::One, (1023, 1), (1024, 1))),
+                c0: 1,
+                slope: 0,
+                coins,
+            }
+        }
+        let n = 100_000u64;
+        let r = Rational::from((1023, 1024));
+        let exact = (Rational::from(1) - r.clone().pow(n as u32 + 1)) / (Rational::from(1) - r);
+        let (lo, hi) = slow(n, Coins::exact(&Rational::from((1, 2)))).enclose(64);
+        assert!(lo <= exact && hi >= exact, "{lo} {hi}");
+        // Where it stops: the first try i (a multiple of 32) with 1023 r^i below 2^-72
+        // of the partial sum (1 - r^(i+1)) / (1 - r), by f64 (no try is near the edge);
+        // the try there reads r(i + 1) last. Without the 1 / (1 - r) it would stop
+        // about 7800 terms earlier (at 43296).
+        let rf = 1023.0f64 / 1024.0;
+        let stop = (1..)
+            .map(|k| 32 * k)
+            .find(|&i| 1023.0 * rf.powi(i) < (1.0 - rf.powi(i + 1)) * 1024.0 * 2f64.powi(-72))
+            .unwrap() as u64;
+        let last = std::cell::Cell::new(0u64);
+        let probe = Series {
+            n,
+            ratio: Box::new(|i| {
+                last.set(last.get().max(i));
+                Term::new(CoinWeight::One, (1023, 1), (1024, 1))
+            }),
+            c0: 1,
+            slope: 0,
+            coins: Coins::exact(&Rational::from((1, 2))),
+        };
+        let _ = probe.enclose(64);
+        assert_eq!(last.get(), stop + 1, "stop {stop}");
+        let e = slow(n, SmallRational::new(1, 2).unwrap().coins()).enclosure();
+        let v = exact.to_f64();
+        assert!(
+            e.scale == 0 && e.value.lo() <= v && v <= e.value.hi(),
+            "{}",
+            e.value
+        );
+    }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
     fn binary_splitting_matches_the_running_sum() {
         // A direct loop over rationals is the reference.
         let p = Rational::from((3, 4));
