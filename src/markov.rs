@@ -272,7 +272,8 @@ fn verify(rows: &[Row], class: &[usize], local: &[usize], pi: &[Rational]) -> bo
 /// (`O(s^3)` per prime).
 ///
 /// # Errors
-/// [`Error::Unsupported`] when no verified lift was found.
+/// [`Error::Unsupported`] when `class` is not closed (a state leaves it) or when no
+/// verified lift was found (rows that are not a stochastic kernel).
 pub fn stationary(rows: &[Row], class: &[usize]) -> Result<Vec<Rational>, Error> {
     lift(rows, class, solve_mod)
 }
@@ -292,7 +293,8 @@ pub fn stationary(rows: &[Row], class: &[usize]) -> Result<Vec<Rational>, Error>
 /// `A pi = e` there (Wiedemann, IEEE Trans. Inf. Theory 32 (1986) 54).
 ///
 /// # Errors
-/// [`Error::Unsupported`] when no verified lift was found.
+/// [`Error::Unsupported`] when `class` is not closed (a state leaves it) or when no
+/// verified lift was found (rows that are not a stochastic kernel).
 pub fn stationary_sparse(rows: &[Row], class: &[usize]) -> Result<Vec<Rational>, Error> {
     lift(rows, class, solve_mod_sparse)
 }
@@ -310,6 +312,14 @@ fn lift(rows: &[Row], class: &[usize], solve: ModSolve) -> Result<Vec<Rational>,
     }
     if class.len() == 1 {
         return Ok(vec![Rational::from(1)]);
+    }
+    if let Some(v) = class
+        .iter()
+        .find(|&&v| rows[v].iter().any(|(w, _)| local[*w] == usize::MAX))
+    {
+        return Err(Error::Unsupported {
+            reason: format!("state {v} leaves the class: it is not a closed class"),
+        });
     }
     let bound = LiftBound::of(rows, class, &local);
     let mut residues: Vec<Integer> = vec![Integer::new(); class.len()];
@@ -1238,6 +1248,14 @@ mod tests {
                 .unwrap();
             assert!(used <= 3, "{e}");
         }
+        // A class that is not closed (state 1 also goes to state 2) is refused by name.
+        let rows: Vec<Row> = vec![
+            vec![(0, r(1, 2)), (1, r(1, 2))],
+            vec![(0, r(1, 3)), (2, r(2, 3))],
+            vec![(2, r(1, 1))],
+        ];
+        let e = stationary(&rows, &[0, 1]).unwrap_err().to_string();
+        assert!(e.contains("state 1 leaves the class"), "{e}");
     }
 
     #[test]
