@@ -392,20 +392,43 @@ mod tests {
         assert!(e.value.relative_width() < 1e-13, "{}", e.value);
     }
 
+    /// `sum_{i=0}^{n} t_i` with one constant ratio `t_i / t_{i-1} = term` (c0 = 1, slope 0).
+    fn geometric<W>(n: u64, term: Term, coins: Coins<W>) -> Series<'static, W> {
+        Series {
+            n,
+            ratio: Box::new(move |_| term),
+            c0: 1,
+            slope: 0,
+            coins,
+        }
+    }
+
+    /// As [`geometric`], recording in `read` every index at which the ratio is read.
+    fn recorded<'a, W>(
+        n: u64,
+        term: Term,
+        read: &'a std::cell::RefCell<Vec<u64>>,
+        coins: Coins<W>,
+    ) -> Series<'a, W> {
+        Series {
+            n,
+            ratio: Box::new(move |i| {
+                read.borrow_mut().push(i);
+                term
+            }),
+            c0: 1,
+            slope: 0,
+            coins,
+        }
+    }
+
     #[test]
     fn sums_beyond_2_to_the_600_are_rescaled_and_still_enclosed() {
         // sum_{i=0}^{1000} 2^i = 2^1001 - 1: the running sum passes 2^600 at i = 600 and
         // is divided by 2^600 once (it ends near 2^401), so the result is value 2^600
         // with value containing 2^401 - 2^-600, just below 2^401.
         let coins = SmallRational::new(1, 2).unwrap().coins();
-        let doubling = Series {
-            n: 1000,
-            ratio: Box::new(|_| Term::new(CoinWeight::One, (2, 1), (1, 1))),
-            c0: 1,
-            slope: 0,
-            coins,
-        };
-        let e = doubling.enclosure();
+        let e = geometric(1000, Term::new(CoinWeight::One, (2, 1), (1, 1)), coins).enclosure();
         assert_eq!(e.scale, 600);
         let top = 2f64.powi(401);
         assert!(
@@ -451,16 +474,8 @@ mod tests {
         // the two tries, and the result (tail added above) contains 2 - 2^-n.
         let coins = SmallRational::new(1, 2).unwrap().coins();
         let read = std::cell::RefCell::new(Vec::new());
-        let halving = |n| Series {
-            n,
-            ratio: Box::new(|i| {
-                read.borrow_mut().push(i);
-                Term::new(CoinWeight::One, (1, 1), (2, 1))
-            }),
-            c0: 1,
-            slope: 0,
-            coins: coins.clone(),
-        };
+        let half = Term::new(CoinWeight::One, (1, 1), (2, 1));
+        let halving = |n| recorded(n, half, &read, coins.clone());
         let e = halving(1000).enclosure();
         let mut want: Vec<u64> = (1..=64).chain([33, 65]).collect();
         want.sort_unstable();
@@ -486,16 +501,7 @@ mod tests {
         // after tries at 32 and 64 (reading 33, 65 and 97 for them).
         #[cfg(feature = "mpfr")]
         {
-            let halving = |n| Series {
-                n,
-                ratio: Box::new(|i| {
-                    read.borrow_mut().push(i);
-                    Term::new(CoinWeight::One, (1, 1), (2, 1))
-                }),
-                c0: 1,
-                slope: 0,
-                coins: Coins::exact(&Rational::from((1, 2))),
-            };
+            let halving = |n| recorded(n, half, &read, Coins::exact(&Rational::from((1, 2))));
             let (lo, hi) = halving(1000).enclose(64);
             let mut want: Vec<u64> = (1..=96).chain([33, 65, 97]).collect();
             want.sort_unstable();
@@ -517,19 +523,11 @@ mod tests {
         // the sum; a bound that forgot the 1 / (1 - r) would stop with about 2^-61 of the
         // sum missing, thousands of ulps at 64 bits. Exact: (1 - r^(n+1)) / (1 - r).
         use rug::ops::Pow;
-        fn slow<W>(n: u64, coins: Coins<W>) -> Series<'static, W> {
-            Series {
-                n,
-                ratio: Box::new(|_| Term::new(CoinWeight::One, (1023, 1), (1024, 1))),
-                c0: 1,
-                slope: 0,
-                coins,
-            }
-        }
+        let slow = Term::new(CoinWeight::One, (1023, 1), (1024, 1));
         let n = 100_000u64;
         let r = Rational::from((1023, 1024));
         let exact = (Rational::from(1) - r.clone().pow(n as u32 + 1)) / (Rational::from(1) - r);
-        let (lo, hi) = slow(n, Coins::exact(&Rational::from((1, 2)))).enclose(64);
+        let (lo, hi) = geometric(n, slow, Coins::exact(&Rational::from((1, 2)))).enclose(64);
         assert!(lo <= exact && hi >= exact, "{lo} {hi}");
         // Where it stops: the first try i (a multiple of 32) with 1023 r^i below 2^-72
         // of the partial sum (1 - r^(i+1)) / (1 - r), by f64 (no try is near the edge);
@@ -540,20 +538,10 @@ mod tests {
             .map(|k| 32 * k)
             .find(|&i| 1023.0 * rf.powi(i) < (1.0 - rf.powi(i + 1)) * 1024.0 * 2f64.powi(-72))
             .unwrap() as u64;
-        let last = std::cell::Cell::new(0u64);
-        let probe = Series {
-            n,
-            ratio: Box::new(|i| {
-                last.set(last.get().max(i));
-                Term::new(CoinWeight::One, (1023, 1), (1024, 1))
-            }),
-            c0: 1,
-            slope: 0,
-            coins: Coins::exact(&Rational::from((1, 2))),
-        };
-        let _ = probe.enclose(64);
-        assert_eq!(last.get(), stop + 1, "stop {stop}");
-        let e = slow(n, SmallRational::new(1, 2).unwrap().coins()).enclosure();
+        let read = std::cell::RefCell::new(Vec::new());
+        let _ = recorded(n, slow, &read, Coins::exact(&Rational::from((1, 2)))).enclose(64);
+        assert_eq!(read.take().into_iter().max(), Some(stop + 1), "stop {stop}");
+        let e = geometric(n, slow, SmallRational::new(1, 2).unwrap().coins()).enclosure();
         let v = exact.to_f64();
         assert!(
             e.scale == 0 && e.value.lo() <= v && v <= e.value.hi(),
