@@ -304,8 +304,29 @@ pub fn stationary_sparse(rows: &[Row], class: &[usize]) -> Result<Vec<Rational>,
 type ModSolve = fn(&[Row], &[usize], &[usize], u64) -> Option<Vec<u64>>;
 
 #[cfg(feature = "mpfr")]
+/// What one [`lift`] cost: primes whose solve was combined, primes refused, and full
+/// reconstructions tried (each one verified exactly).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+struct LiftCost {
+    used: usize,
+    refused: u64,
+    attempts: usize,
+}
+
+#[cfg(feature = "mpfr")]
 /// The CRT-and-reconstruction loop shared by the dense and sparse solves.
 fn lift(rows: &[Row], class: &[usize], solve: ModSolve) -> Result<Vec<Rational>, Error> {
+    lift_with_cost(rows, class, solve, &mut LiftCost::default())
+}
+
+#[cfg(feature = "mpfr")]
+/// [`lift`], recording its [`LiftCost`] in `cost`.
+fn lift_with_cost(
+    rows: &[Row],
+    class: &[usize],
+    solve: ModSolve,
+    cost: &mut LiftCost,
+) -> Result<Vec<Rational>, Error> {
     let mut local = vec![usize::MAX; rows.len()];
     for (i, &v) in class.iter().enumerate() {
         local[v] = i;
@@ -324,32 +345,34 @@ fn lift(rows: &[Row], class: &[usize], solve: ModSolve) -> Result<Vec<Rational>,
     let bound = LiftBound::of(rows, class, &local);
     let mut residues: Vec<Integer> = vec![Integer::new(); class.len()];
     let mut modulus = Integer::from(1);
-    let (mut used, mut skipped) = (0usize, 0u64);
     let mut last_probe: Option<Rational> = None;
     for m in primes() {
         let Some(x) = solve(rows, class, &local, m) else {
-            skipped += 1;
-            if skipped > bound.max_skipped {
+            cost.refused += 1;
+            if cost.refused > bound.max_skipped {
                 break;
             }
             continue;
         };
-        // CRT: residues <- residues + modulus ((x - residues) modulus^-1 mod m).
+        // CRT: residues <- residues + modulus ((x - residues) modulus^-1 mod m), with
+        // `x - residues` as `xi + m - rm` in [1, 2m): below 2^32, so its product with the
+        // inverse (< 2^31) stays below 2^63 and `mul_mod` reduces it.
         let inv = pow_mod(modulus.mod_u(m as u32) as u64, m - 2, m);
         for (r, &xi) in residues.iter_mut().zip(&x) {
             let rm = r.mod_u(m as u32) as u64;
-            let k = mul_mod((xi + m - rm) % m, inv, m);
+            let k = mul_mod(xi + m - rm, inv, m);
             *r += Integer::from(&modulus * k);
         }
         modulus *= m;
-        used += 1;
+        cost.used += 1;
         // Try the full lift (and its exact verification) once a probe component
         // reconstructs to the same fraction at two consecutive primes: far fewer primes
         // than a fixed schedule, and the verification still decides. Past the bound
         // the lift is certain, so a failed verification there ends the search.
         let sure = modulus.significant_bits() > bound.modulus_bits;
         let probe = reconstruct(&residues[0], &modulus);
-        if sure || (used >= 2 && probe.is_some() && probe == last_probe) {
+        if sure || (cost.used >= 2 && probe.is_some() && probe == last_probe) {
+            cost.attempts += 1;
             let lifted: Option<Vec<Rational>> =
                 residues.iter().map(|r| reconstruct(r, &modulus)).collect();
             if let Some(pi) = lifted {
@@ -366,9 +389,11 @@ fn lift(rows: &[Row], class: &[usize], solve: ModSolve) -> Result<Vec<Rational>,
     Err(Error::Unsupported {
         reason: format!(
             "the stationary law of a class of {} states was not reconstructed within the \
-             Hadamard bound ({used} primes used, {skipped} refused): the rows are not a \
+             Hadamard bound ({} primes used, {} refused): the rows are not a \
              stochastic kernel with a unique law on the class",
-            class.len()
+            class.len(),
+            cost.used,
+            cost.refused
         ),
     })
 }
@@ -471,27 +496,19 @@ fn columns_mod(
 }
 
 #[cfg(feature = "mpfr")]
-/// `y = A x` modulo `m` (products below `2^62`, reduced when the sum passes `2^63`).
+/// `y = A x` modulo `m`: each product of two residues is below `2^62`, and their sums
+/// are carried in `u128` (no overflow below `2^66` terms) and reduced once.
 fn apply_mod(cols: &[Vec<(u32, u64)>], x: &[u64], y: &mut [u64], m: u64) {
-    const HALF: u64 = 1 << 63;
+    let m128 = u128::from(m);
     for (yj, col) in y.iter_mut().zip(cols) {
-        let mut acc = 0u64;
-        for &(i, a) in col {
-            acc += a * x[i as usize];
-            if acc >= HALF {
-                acc %= m;
-            }
-        }
-        *yj = acc % m;
+        let acc: u128 = col
+            .iter()
+            .map(|&(i, a)| u128::from(a * x[i as usize]))
+            .sum();
+        *yj = (acc % m128) as u64;
     }
-    let mut total = 0u64;
-    for &xi in x {
-        total += xi;
-        if total >= HALF {
-            total %= m;
-        }
-    }
-    *y.last_mut().expect("s >= 2") = total % m;
+    let total: u128 = x.iter().map(|&xi| u128::from(xi)).sum();
+    *y.last_mut().expect("s >= 2") = (total % m128) as u64;
 }
 
 #[cfg(feature = "mpfr")]
@@ -509,9 +526,7 @@ fn berlekamp_massey(a: &[u64], m: u64) -> Vec<u64> {
         }
         let coef = mul_mod(d, pow_mod(last, m - 2, m), m);
         let old = c.clone();
-        if c.len() < b.len() + shift {
-            c.resize(b.len() + shift, 0);
-        }
+        c.resize(c.len().max(b.len() + shift), 0);
         for (i, &bi) in b.iter().enumerate() {
             c[i + shift] = (c[i + shift] + m - mul_mod(coef, bi, m)) % m;
         }
@@ -1216,6 +1231,226 @@ mod tests {
         let rows: Vec<Row> = vec![vec![(1, r(1, 1))], vec![(0, r(1, 2)), (1, r(1, 2))]];
         assert_eq!(LiftBound::of(&rows, &[0, 1], &[0, 1]).modulus_bits, 7);
         assert_eq!(stationary(&rows, &[0, 1]).unwrap(), vec![r(1, 3), r(2, 3)]);
+        // A self-loop whose `P_jj - 1` differs from `P_jj` in size: P = [[1/3, 2/3],
+        // [1/2, 1/2]], D_0 = 6, B = [[6 (1/3 - 1), 6 (1/2)], [1, 1]] = [[-4, 3], [1, 1]],
+        // det B = -7, H2 = 25 2 = 50 >= 49; b = bits(25) + bits(2) = 7, refusals (3 + 3 +
+        // 7 / 2) / 30 + 33 = 33; pi = (3/7, 4/7).
+        let rows: Vec<Row> = vec![
+            vec![(0, r(1, 3)), (1, r(2, 3))],
+            vec![(0, r(1, 2)), (1, r(1, 2))],
+        ];
+        let bound = LiftBound::of(&rows, &[0, 1], &[0, 1]);
+        assert_eq!((bound.modulus_bits, bound.max_skipped), (9, 33));
+        assert_eq!(stationary(&rows, &[0, 1]).unwrap(), vec![r(3, 7), r(4, 7)]);
+        // No self-loop and D_0 = 1: P = [[0, 1], [1, 0]], B = [[-1, 1], [1, 1]], det B =
+        // -2, H2 = 2 2 = 4 (tight); b = bits(2) + bits(2) = 4.
+        let rows: Vec<Row> = vec![vec![(1, r(1, 1))], vec![(0, r(1, 1))]];
+        assert_eq!(LiftBound::of(&rows, &[0, 1], &[0, 1]).modulus_bits, 6);
+        assert_eq!(stationary(&rows, &[0, 1]).unwrap(), vec![r(1, 2), r(1, 2)]);
+    }
+
+    /// [`lift_with_cost`] of the dense and the sparse solve, with their costs.
+    fn lift_both(rows: &[Row], class: &[usize]) -> Vec<(Result<Vec<Rational>, Error>, LiftCost)> {
+        [solve_mod as ModSolve, solve_mod_sparse]
+            .into_iter()
+            .map(|solve| {
+                let mut cost = LiftCost::default();
+                (lift_with_cost(rows, class, solve, &mut cost), cost)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_lift_tries_a_full_reconstruction_once_the_probe_repeats() {
+        // Birth-death chain on 16 states, up 1/3, down 1/2 (the rest stays): pi_i is
+        // proportional to (2/3)^i, pi_i = 3^(15-i) 2^i / d, d = 3^16 - 2^16 = 42981185
+        // (26 bits), every component in lowest terms over d. Reconstruction needs
+        // sqrt(M / 2) >= d (Wang), so M > 2 d^2 (52 bits): one prime of 31 bits is too
+        // few, two are enough. The probe is first right at 2 primes and repeats at the
+        // 3rd: exactly one full reconstruction, at 3 primes, before the Hadamard bound
+        // (95 bits) would force one at the 4th.
+        let s = 16;
+        let rows: Vec<Row> = (0..s)
+            .map(|i| {
+                let mut row = Vec::new();
+                let mut stay = r(1, 1);
+                if i > 0 {
+                    row.push((i - 1, r(1, 2)));
+                    stay -= r(1, 2);
+                }
+                if i + 1 < s {
+                    row.push((i + 1, r(1, 3)));
+                    stay -= r(1, 3);
+                }
+                row.push((i, stay));
+                row
+            })
+            .collect();
+        let class: Vec<usize> = (0..s).collect();
+        let d = Integer::from(3u32).pow(16) - Integer::from(2u32).pow(16);
+        let want: Vec<Rational> = (0..s as u32)
+            .map(|i| {
+                let n = Integer::from(3u32).pow(15 - i) * Integer::from(2u32).pow(i);
+                Rational::from((n, d.clone()))
+            })
+            .collect();
+        // Every column's lcm is 6 (1/2, 1/3, 1/6, 2/3), so the refusals allowed are
+        // (16 bits(6) + 93 / 2) / 30 + 33 = (48 + 46) / 30 + 33 = 36 (b = 93).
+        let bound = LiftBound::of(&rows, &class, &class);
+        assert_eq!((bound.modulus_bits, bound.max_skipped), (95, 36));
+        for (pi, cost) in lift_both(&rows, &class) {
+            assert_eq!(pi.unwrap(), want);
+            assert_eq!(
+                cost,
+                LiftCost {
+                    used: 3,
+                    refused: 0,
+                    attempts: 1
+                }
+            );
+        }
+        // A law of small height, (2/5, 3/5): its Hadamard bound, 8 bits (above), makes
+        // the first prime certain, so one prime and one reconstruction.
+        let rows: Vec<Row> = vec![
+            vec![(0, r(1, 2)), (1, r(1, 2))],
+            vec![(0, r(1, 3)), (1, r(2, 3))],
+        ];
+        for (pi, cost) in lift_both(&rows, &[0, 1]) {
+            assert_eq!(pi.unwrap(), vec![r(2, 5), r(3, 5)]);
+            assert_eq!((cost.used, cost.attempts), (1, 1));
+        }
+    }
+
+    #[test]
+    fn a_lift_that_cannot_verify_stops_exactly_at_the_hadamard_bound() {
+        // Row 0 sums to 2007/10007 + 1/2 != 1. D_0 = 10007, B = [[-8000, 5000], [1, 1]]:
+        // ||B_0||^2 = 89 10^6 (27 bits), b = 27 + bits(2) = 29, so the lift is certain
+        // only past 31 bits. The first prime, 2^31 - 1, has exactly 31 bits: not enough.
+        // The second is: A pi = e has the solution (5/13, 8/13), which fails the dropped
+        // equation, so the error comes with exactly 2 primes used and one full
+        // reconstruction tried.
+        let rows: Vec<Row> = vec![
+            vec![(0, r(2007, 10007)), (1, r(1, 2))],
+            vec![(0, r(5000, 10007)), (1, r(5007, 10007))],
+        ];
+        assert_eq!(LiftBound::of(&rows, &[0, 1], &[0, 1]).modulus_bits, 31);
+        assert_eq!(primes().next(), Some((1 << 31) - 1));
+        for (pi, cost) in lift_both(&rows, &[0, 1]) {
+            let e = pi.unwrap_err().to_string();
+            assert!(e.contains("(2 primes used, 0 refused)"), "{e}");
+            assert_eq!(
+                cost,
+                LiftCost {
+                    used: 2,
+                    refused: 0,
+                    attempts: 1
+                }
+            );
+        }
+    }
+
+    #[test]
+    fn the_sparse_columns_are_the_residues_of_p_minus_i() {
+        // P = [[1/3, 2/3], [1/2, 1/2]]: the one equation j = 0 has the coefficients
+        // P_00 - 1 = -2/3 and P_10 = 1/2, each as its residue in [0, m) (apply_mod's
+        // products stay below 2^62 only for reduced entries).
+        let rows: Vec<Row> = vec![
+            vec![(0, r(1, 3)), (1, r(2, 3))],
+            vec![(0, r(1, 2)), (1, r(1, 2))],
+        ];
+        for m in primes().take(3) {
+            let cols = columns_mod(&rows, &[0, 1], &[0, 1], m).unwrap();
+            let want = vec![vec![
+                (0, reduce(&r(-2, 3), m).unwrap()),
+                (1, reduce(&r(1, 2), m).unwrap()),
+            ]];
+            assert_eq!(cols, want);
+            assert!(cols[0].iter().all(|&(_, a)| a < m));
+        }
+    }
+
+    #[test]
+    fn the_sparse_solve_reduces_long_columns_and_agrees_with_the_dense_one() {
+        // A dense class of 24 states, P_ij = (1 + (i + j) mod 24) / 300: every row and
+        // every column sums to 1 (the weights are a permutation of 1..=24, whose sum is
+        // 300), so pi is uniform, 1/24. Each column of A has 24 residues of size about m,
+        // whose products with the iterate sum far past 2^64: without an exact sum,
+        // Wiedemann's iteration fails its check and every prime is refused.
+        let s = 24usize;
+        let rows: Vec<Row> = (0..s)
+            .map(|i| {
+                (0..s)
+                    .map(|j| (j, r(1 + ((i + j) % s) as i64, 300)))
+                    .collect()
+            })
+            .collect();
+        let class: Vec<usize> = (0..s).collect();
+        for (pi, cost) in lift_both(&rows, &class) {
+            assert_eq!(pi.unwrap(), vec![r(1, 24); s]);
+            assert_eq!(cost.refused, 0);
+        }
+    }
+
+    /// The linear complexity of `a` over `Z/m` by brute force: the least `l` for which
+    /// some `c_1..c_l` give `a_n + sum_i c_i a_(n-i) = 0 (mod m)` for every `n >= l`.
+    fn linear_complexity(a: &[u64], m: u64) -> usize {
+        (0..=a.len())
+            .find(|&l| {
+                (0..m.pow(l as u32)).any(|code| {
+                    let c: Vec<u64> = (0..l).map(|i| code / m.pow(i as u32) % m).collect();
+                    (l..a.len()).all(|n| {
+                        (a[n] + (1..=l).map(|i| c[i - 1] * a[n - i]).sum::<u64>()) % m == 0
+                    })
+                })
+            })
+            .expect("l = len(a) always fits")
+    }
+
+    #[test]
+    fn berlekamp_massey_finds_the_shortest_recurrence_of_every_short_sequence() {
+        // Every sequence of length 8 over Z/3 (6561 of them; a small field makes the zero
+        // discrepancies in mid-sequence, which a prime near 2^31 almost never shows):
+        // the result is reduced, starts with 1, annihilates the sequence, and its
+        // length is the linear complexity found by brute force.
+        let (m, n) = (3u64, 8usize);
+        for code in 0..m.pow(n as u32) {
+            let a: Vec<u64> = (0..n).map(|i| code / m.pow(i as u32) % m).collect();
+            let c = berlekamp_massey(&a, m);
+            let l = c.len() - 1;
+            assert_eq!(l, linear_complexity(&a, m), "{a:?}: {c:?}");
+            assert_eq!(c[0], 1, "{a:?}: {c:?}");
+            assert!(c.iter().all(|&ci| ci < m), "{a:?}: {c:?}");
+            for k in l..n {
+                let sum: u64 = (0..=l).map(|i| c[i] * a[k - i]).sum();
+                assert_eq!(sum % m, 0, "{a:?}: {c:?} at {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_system_singular_modulo_every_prime_stops_after_the_refusals_allowed() {
+        // P = [[1/2, 1/2], [-1/2, 3/2]] (not a kernel): the equations -pi_0 / 2 - pi_1 / 2
+        // = 0 and pi_0 + pi_1 = 1 have no solution modulo any prime, so every solve is
+        // refused. The bound allows (bits(2) + bits(2) + 4 / 2) / 30 + 33 = 33 refusals
+        // (D_0 = D_1 = 2, b = bits(2) + bits(2) = 4): the lift gives up at the 34th
+        // instead of trying every prime below 2^31.
+        let rows: Vec<Row> = vec![
+            vec![(0, r(1, 2)), (1, r(1, 2))],
+            vec![(0, r(-1, 2)), (1, r(3, 2))],
+        ];
+        assert_eq!(LiftBound::of(&rows, &[0, 1], &[0, 1]).max_skipped, 33);
+        for (pi, cost) in lift_both(&rows, &[0, 1]) {
+            let e = pi.unwrap_err().to_string();
+            assert!(e.contains("(0 primes used, 34 refused)"), "{e}");
+            assert_eq!(
+                cost,
+                LiftCost {
+                    used: 0,
+                    refused: 34,
+                    attempts: 0
+                }
+            );
+        }
     }
 
     #[test]

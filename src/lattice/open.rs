@@ -147,7 +147,8 @@ impl OpenChain {
             .cells
             .iter()
             .enumerate()
-            .fold(0u64, |acc, (i, &c)| acc | ((c as u64) << i)))
+            .map(|(i, &c)| u64::from(c) << i)
+            .sum())
     }
 
     /// `L`.
@@ -378,5 +379,43 @@ mod tests {
         let e = OpenCoins::new(0.5, 0.0, 1.0).unwrap_err();
         assert!(e.to_string().contains("beta"), "{e}");
         assert!(OpenChain::empty(0).is_err());
+    }
+
+    #[test]
+    fn chain_lengths_and_bit_forms_hold_at_their_edges() {
+        // 1 <= L <= MAX_SITES (= 2^32 - 1), each refusal naming L.
+        assert!(check_chain_length(1).is_ok());
+        assert!(check_chain_length(MAX_SITES).is_ok());
+        let e = check_chain_length(MAX_SITES + 1).unwrap_err().to_string();
+        assert!(e.contains("L = 4294967296 exceeds"), "{e}");
+        // The bit form covers 1..=64 sites: all 64 sites full and back.
+        let full = OpenChain::from_bits(64, u64::MAX).unwrap();
+        assert_eq!((full.len(), full.particles()), (64, 64));
+        assert!(!full.is_empty());
+        assert_eq!(full.to_bits().unwrap(), u64::MAX);
+        let one = OpenChain::from_bits(1, 1).unwrap();
+        assert_eq!(
+            (one.len(), one.particles(), one.to_bits().unwrap()),
+            (1, 1, 1)
+        );
+        // A particle beyond the last site, and lengths outside 1..=64, are refused.
+        let e = OpenChain::from_bits(3, 0b1000).unwrap_err().to_string();
+        assert!(
+            e.contains("config = 0b1000 has a particle beyond L = 3"),
+            "{e}"
+        );
+        assert!(OpenChain::from_bits(3, 0b111).is_ok());
+        for l in [0, 65] {
+            let e = OpenChain::from_bits(l, 0).unwrap_err().to_string();
+            assert!(e.contains(&format!("L = {l} is outside 1..=64")), "{e}");
+        }
+        // 64 sites fit in the bit form, 65 do not.
+        assert_eq!(OpenChain::empty(64).unwrap().to_bits().unwrap(), 0);
+        let e = OpenChain::empty(65)
+            .unwrap()
+            .to_bits()
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("L = 65 sites do not fit"), "{e}");
     }
 }
