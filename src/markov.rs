@@ -571,19 +571,22 @@ fn solve_mod_sparse(rows: &[Row], class: &[usize], local: &[usize], m: u64) -> O
     let len = c.len() - 1;
     // f(z) = sum_k f_k z^k with f_k = c_{len-k}.
     let f0 = c[len];
-    if f0 == 0 || len == 0 {
+    // f_0 = 0 gives no solution from f. (len = 0, an all-zero sequence, has f_0 = c_0 = 1
+    // and gives x = 0 below, which the final check refuses.)
+    if f0 == 0 {
         return None;
     }
     let mut x = vec![0u64; s];
+    // x = sum_{k=1..len} f_k A^(k-1) e, with v = A^(k-1) e.
     let mut v = e.clone();
     for k in 1..=len {
+        if k > 1 {
+            apply_mod(&cols, &v, &mut w, m);
+            std::mem::swap(&mut v, &mut w);
+        }
         let fk = c[len - k];
         for (xi, &vi) in x.iter_mut().zip(&v) {
             *xi = (*xi + fk * vi) % m;
-        }
-        if k < len {
-            apply_mod(&cols, &v, &mut w, m);
-            std::mem::swap(&mut v, &mut w);
         }
     }
     let scale = m - pow_mod(f0, m - 2, m);
