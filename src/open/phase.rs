@@ -187,8 +187,11 @@ fn difference_by_enclosure(
     use crate::scalar::Interval;
     use rug::float::Round;
     use rug::Float;
-    let mut bits = crate::ring::start_bits(digits, l);
-    while bits <= DIFFERENCE_MAX_BITS {
+    let start = crate::ring::start_bits(digits, l);
+    for bits in (0..)
+        .map(|k| start << k)
+        .take_while(|&b| b <= DIFFERENCE_MAX_BITS)
+    {
         let (lo, hi) = rule.current_enclosure(l, rates, bits)?;
         let iv = |q: &Rational| Interval::from_rational(bits, q);
         let lim = rule.limit_in(phase, &iv(&rates.alpha), &iv(&rates.beta), &iv(&rates.p))?;
@@ -204,7 +207,6 @@ fn difference_by_enclosure(
                 exp.expect("finite") as i64,
             ));
         }
-        bits *= 2;
     }
     None
 }
@@ -298,4 +300,75 @@ pub fn critical_rate_with_level<F: crate::scalar::Ieee>(
     p: F,
 ) -> Option<(F, Level)> {
     round_correctly(&CriticalRate(rule), &[p])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::open::current_exact;
+
+    #[test]
+    fn the_shipped_limit_law_is_the_exact_one_where_it_is_representable() {
+        // Random-sequential at p = 1 (DESIGN.md section 2.8): LD at alpha = 1/4 < beta
+        // = 3/4 has J = alpha (1 - alpha) = 3/16 and the bulk density alpha = 1/4 (holes
+        // 3/4); coexistence at alpha = beta = 1/4 has the same J, the densities (1/4,
+        // 3/4) and their mean 1/2 in the bulk. Every value is a dyadic rational, so the
+        // correctly rounded f32 and f64 are the values themselves.
+        let rule = OpenRule::RandomSequential;
+        let cases = [
+            (Phase::LowDensity, 0.75, [0.1875, 0.25, 0.75, 0.25, 0.25]),
+            (Phase::Coexistence, 0.25, [0.1875, 0.5, 0.5, 0.25, 0.75]),
+        ];
+        for (phase, beta, want) in cases {
+            let l = limit_rounded(rule, phase, 0.25f64, beta, 1.0).unwrap();
+            let got = [l.current, l.bulk.r, l.bulk.h, l.densities.0, l.densities.1];
+            assert_eq!((l.phase, got), (phase, want));
+            let l32 = limit_rounded(rule, phase, 0.25f32, beta as f32, 1.0).unwrap();
+            assert_eq!(l32.current, 0.1875f32);
+            assert_eq!(l32.densities, (want[3] as f32, want[4] as f32));
+            for (field, &w) in want.iter().enumerate() {
+                let (v, _) =
+                    limit_value_with_level(rule, phase, field as u8, 0.25, beta, 1.0).unwrap();
+                assert_eq!(v, w, "{phase:?} field {field}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_difference_from_the_enclosure_equals_the_one_from_the_exact_current() {
+        // The decimal-only path (DEHP's enclosure minus the limit's interval, for L past
+        // the exact fraction) against the exact path (the exact J_L minus the limit,
+        // proved), at L where both exist: maximal current (a difference of order 1 / L)
+        // and low density (exponentially small, about (4 alpha (1 - alpha))^L = 10^-25 at
+        // L = 200, so the first precision cannot resolve it and the precision must
+        // double). Off the product line alpha + beta = p, where J_L = alpha beta / p
+        // exactly and the difference is an exact 0, which no enclosure decides.
+        let rule = OpenRule::RandomSequential;
+        let cases = [
+            (OpenRates::new("3/4", "3/4", "1").unwrap(), 100),
+            (OpenRates::new("1/4", "3/5", "1").unwrap(), 200),
+        ];
+        for (rates, l) in cases {
+            let phase = phase_exact(rule, &rates).unwrap();
+            let j = current_exact(rule, l, &rates).unwrap().unwrap();
+            for digits in [5, 20, 40] {
+                let exact = prove_limit(
+                    rule,
+                    &rates,
+                    LimitValue::Difference,
+                    Some(j.clone()),
+                    digits,
+                )
+                .unwrap()
+                .unwrap()
+                .decimal;
+                let by_enclosure = difference_by_enclosure(rule, l, &rates, phase, digits);
+                assert_eq!(
+                    by_enclosure.as_deref(),
+                    Some(exact.as_str()),
+                    "{phase:?} L = {l}, {digits} digits"
+                );
+            }
+        }
+    }
 }
