@@ -138,3 +138,86 @@ pub fn profile_exact(rule: OpenRule, l: u64, rates: &OpenRates) -> Result<Vec<Ra
     }
     solver::solve(rule, l as u32, rates)?.profile()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rates(alpha: &str, beta: &str, p: &str) -> OpenRates {
+        OpenRates::new(alpha, beta, p).unwrap()
+    }
+
+    #[test]
+    fn the_solver_takes_l_up_to_its_limit_and_names_the_first_beyond() {
+        // Rule-184 at alpha = beta = p = 1 is deterministic, so even 2^14 configurations
+        // solve quickly: every start is driven into the alternating pattern, which
+        // carries one particle out every second step, J = 1/2 (the exact chain's
+        // current and profile at the solver's limit L = 14; from L = 15 it refuses by
+        // name).
+        let r = rates("1", "1", "1");
+        let s = solver::solve(OpenRule::Rule184, solver::MAX_L, &r).unwrap();
+        assert_eq!(s.current().unwrap(), Rational::from((1, 2)));
+        let profile = profile_exact(OpenRule::Rule184, u64::from(solver::MAX_L), &r).unwrap();
+        assert_eq!(profile.len(), 14);
+        let e = solver::solve(OpenRule::Rule184, solver::MAX_L + 1, &r)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("takes L <= 14; L = 15"), "{e}");
+        let e = profile_exact(OpenRule::Rule184, 15, &r)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("the exact profile comes from the exact chain, L <= 14; L = 15"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn the_one_site_law_is_read_state_by_state() {
+        // One site, random-sequential: entry alpha into the empty site, exit beta, so
+        // pi(empty) = beta / (alpha + beta) = 3/5 and pi(full) = 2/5 at alpha = 1/3,
+        // beta = 1/2; no configuration beyond one site has weight.
+        let s = solver::solve(OpenRule::RandomSequential, 1, &rates("1/3", "1/2", "1")).unwrap();
+        assert_eq!(s.probability(0), Rational::from((3, 5)));
+        assert_eq!(s.probability(1), Rational::from((2, 5)));
+        assert_eq!(s.probability(2), Rational::new());
+        assert_eq!(s.current().unwrap(), Rational::from((1, 5)));
+    }
+
+    #[test]
+    fn exact_and_decimal_currents_end_where_their_ranges_end() {
+        // Parallel's closed form reaches L = 2000 (ORDERED_EXACT_MAX_L) and nothing exact
+        // lies beyond (the exact chain stops at 14): Ok(None), not an error.
+        let r = rates("1/2", "1/2", "1/2");
+        let (j, source) = current_exact_with_source(OpenRule::Parallel, 2000, &r)
+            .unwrap()
+            .unwrap();
+        assert_eq!(source, Source::ClosedForm);
+        assert!(j > 0);
+        assert_eq!(current_exact(OpenRule::Parallel, 2001, &r).unwrap(), None);
+        assert_eq!(
+            current_decimal(OpenRule::Parallel, 2001, &r, 10).unwrap(),
+            None
+        );
+        // The decimals: from the exact value where there is one (one site: J = 1/5
+        // exactly, printed as such), else from DEHP's enclosure (L = 20000, past the
+        // exact fraction's 10^4). At alpha = beta = 1, J_L = (L + 2) / (2 (2L + 1))
+        // (Derrida, Evans, Hakim and Pasquier, J. Phys. A 26 (1993) 1493; L = 1 gives
+        // the one-site 1/2), so J_20000 = 10001/40001, and the enclosure's 15 digits
+        // must be that fraction's.
+        let one = current_decimal(OpenRule::RandomSequential, 1, &rates("1/3", "1/2", "1"), 10)
+            .unwrap()
+            .unwrap();
+        assert_eq!(one.decimal, "0.2");
+        let far = current_decimal(
+            OpenRule::RandomSequential,
+            20_000,
+            &rates("1", "1", "1"),
+            15,
+        )
+        .unwrap()
+        .unwrap();
+        let want = from_exact_rational(Rational::from((10001, 40001)), 15);
+        assert_eq!(far.decimal, want.decimal);
+    }
+}
