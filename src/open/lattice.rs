@@ -106,3 +106,24 @@ pub fn run_indexed(
         profile,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_deterministic_chain_carries_one_particle_every_second_step() {
+        // Rule-184 at alpha = beta = p = 1 is deterministic: from the empty chain of 4
+        // sites it settles (within 2 L steps) into the alternating pattern, which moves
+        // one particle out every second step, so over 100 counted steps the current is
+        // 50 / 100 and each site is full after half of them, whatever the seed.
+        let coins = OpenCoins::new(1.0, 1.0, 1.0).unwrap();
+        let mut chain = OpenChain::empty(4).unwrap();
+        for seed in [1, 7] {
+            let run = run_replica(OpenRule::Rule184, &mut chain, &coins, 100, 8, seed, true);
+            assert_eq!((run.exits, run.steps), (50, 100));
+            assert_eq!(run.current(), 0.5);
+            assert_eq!(run.profile(), vec![0.5; 4]);
+        }
+    }
+}
