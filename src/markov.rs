@@ -1402,7 +1402,7 @@ mod tests {
                 (0..m.pow(l as u32)).any(|code| {
                     let c: Vec<u64> = (0..l).map(|i| code / m.pow(i as u32) % m).collect();
                     (l..a.len()).all(|n| {
-                        (a[n] + (1..=l).map(|i| c[i - 1] * a[n - i]).sum::<u64>()) % m == 0
+                        (a[n] + (1..=l).map(|i| c[i - 1] * a[n - i]).sum::<u64>()).is_multiple_of(m)
                     })
                 })
             })
