@@ -157,8 +157,10 @@ mod tests {
         let r = rates("1", "1", "1");
         let s = solver::solve(OpenRule::Rule184, solver::MAX_L, &r).unwrap();
         assert_eq!(s.current().unwrap(), Rational::from((1, 2)));
+        // The 2-cycle 1010... <-> 0101... with weight 1/2 each: every site full half the
+        // time.
         let profile = profile_exact(OpenRule::Rule184, u64::from(solver::MAX_L), &r).unwrap();
-        assert_eq!(profile.len(), 14);
+        assert_eq!(profile, vec![Rational::from((1, 2)); 14]);
         let e = solver::solve(OpenRule::Rule184, solver::MAX_L + 1, &r)
             .unwrap_err()
             .to_string();
@@ -182,6 +184,28 @@ mod tests {
         assert_eq!(s.probability(1), Rational::from((2, 5)));
         assert_eq!(s.probability(2), Rational::new());
         assert_eq!(s.current().unwrap(), Rational::from((1, 5)));
+    }
+
+    #[test]
+    fn the_exact_chain_merges_paths_to_one_configuration_and_equals_the_closed_forms() {
+        // A sweep reaches one configuration by several paths (and random-sequential by
+        // several idle bonds), which the solver's rows merge. Its current and profile
+        // on 3 sites equal the rooms' closed forms: DEHP (random-sequential) and the
+        // ordered matrix product with its profile (backward-ordered).
+        let r = rates("1/3", "2/5", "3/4");
+        for rule in [OpenRule::RandomSequential, OpenRule::BackwardOrdered] {
+            let s = solver::solve(rule, 3, &r).unwrap();
+            assert_eq!(
+                Some(s.current().unwrap()),
+                rule.closed_form_current(3, &r),
+                "{rule:?}"
+            );
+        }
+        let s = solver::solve(OpenRule::BackwardOrdered, 3, &r).unwrap();
+        assert_eq!(
+            Some(s.profile().unwrap()),
+            OpenRule::BackwardOrdered.closed_form_profile(3, &r)
+        );
     }
 
     #[test]
