@@ -1019,6 +1019,27 @@ mod pure_tests {
     use super::*;
 
     #[test]
+    fn an_additive_functional_needs_a_step_a_state_and_one_weight_per_state() {
+        // One state that stays, reward 1 per step: mean 1, variance 0. Each refusal
+        // names what it counted.
+        let rows: Vec<RewardRow<f64>> = vec![vec![(0, 1.0, 1.0)]];
+        let af = additive_functional(&rows, &[1.0], 3).unwrap();
+        assert_eq!((af.steps, af.mean_rate, af.variance), (3, 1.0, 0.0));
+        let e = additive_functional(&rows, &[1.0], 0)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("1 rows, 1 stationary weights, T = 0"), "{e}");
+        let e = additive_functional::<f64>(&[], &[], 3)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("0 rows, 0 stationary weights, T = 3"), "{e}");
+        let e = additive_functional(&rows, &[0.5, 0.5], 3)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("1 rows, 2 stationary weights, T = 3"), "{e}");
+    }
+
+    #[test]
     fn the_verified_solve_encloses_a_birth_death_law() {
         // A birth-death chain on 0..=4 with up 1/3, down 2/3 (reflecting): its law is
         // proportional to (1/2)^k (detailed balance, by hand): 16/31, 8/31, 4/31, ...
