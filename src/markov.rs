@@ -1284,6 +1284,17 @@ mod tests {
             .collect()
     }
 
+    /// Both solves of the 2-state class `rows` fail, at the cost `want`, which the error
+    /// message reports too.
+    fn assert_both_fail_at(rows: &[Row], want: LiftCost) {
+        for (pi, cost) in lift_both(rows, &[0, 1]) {
+            let e = pi.unwrap_err().to_string();
+            let counts = format!("({} primes used, {} refused)", want.used, want.refused);
+            assert!(e.contains(&counts), "{e}");
+            assert_eq!(cost, want);
+        }
+    }
+
     #[test]
     fn the_lift_tries_a_full_reconstruction_once_the_probe_repeats() {
         // Birth-death chain on 16 states, up 1/3, down 1/2 (the rest stays): pi_i is
@@ -1359,18 +1370,14 @@ mod tests {
         ];
         assert_eq!(LiftBound::of(&rows, &[0, 1], &[0, 1]).modulus_bits, 31);
         assert_eq!(primes().next(), Some((1 << 31) - 1));
-        for (pi, cost) in lift_both(&rows, &[0, 1]) {
-            let e = pi.unwrap_err().to_string();
-            assert!(e.contains("(2 primes used, 0 refused)"), "{e}");
-            assert_eq!(
-                cost,
-                LiftCost {
-                    used: 2,
-                    refused: 0,
-                    attempts: 1
-                }
-            );
-        }
+        assert_both_fail_at(
+            &rows,
+            LiftCost {
+                used: 2,
+                refused: 0,
+                attempts: 1,
+            },
+        );
     }
 
     #[test]
@@ -1463,18 +1470,14 @@ mod tests {
             vec![(0, r(-1, 2)), (1, r(3, 2))],
         ];
         assert_eq!(LiftBound::of(&rows, &[0, 1], &[0, 1]).max_skipped, 33);
-        for (pi, cost) in lift_both(&rows, &[0, 1]) {
-            let e = pi.unwrap_err().to_string();
-            assert!(e.contains("(0 primes used, 34 refused)"), "{e}");
-            assert_eq!(
-                cost,
-                LiftCost {
-                    used: 0,
-                    refused: 34,
-                    attempts: 0
-                }
-            );
-        }
+        assert_both_fail_at(
+            &rows,
+            LiftCost {
+                used: 0,
+                refused: 34,
+                attempts: 0,
+            },
+        );
     }
 
     #[test]
