@@ -442,27 +442,21 @@ mod tests {
     #[test]
     fn a_series_of_one_term_is_its_head() {
         // n = 0: S = c(0) t_0 = c0, whatever r(1) would be (here 7/5 p, never read).
-        let coins = SmallRational::new(3, 4).unwrap().coins();
-        let one = Series {
-            n: 0,
-            ratio: Box::new(|i| Term::new(CoinWeight::P, (7, 31 - i), (5, i))),
-            c0: 5,
-            slope: 3,
-            coins,
-        };
-        let e = one.enclosure();
-        assert_eq!((e.value.lo(), e.value.hi(), e.scale), (5.0, 5.0, 0));
-        #[cfg(feature = "mpfr")]
-        {
-            let coins = Coins::exact(&Rational::from((3, 4)));
-            let one = Series {
+        fn one_term<W>(coins: Coins<W>) -> Series<'static, W> {
+            Series {
                 n: 0,
                 ratio: Box::new(|i| Term::new(CoinWeight::P, (7, 31 - i), (5, i))),
                 c0: 5,
                 slope: 3,
                 coins,
-            };
-            assert_eq!(one.exact(), 5);
+            }
+        }
+        let e = one_term(SmallRational::new(3, 4).unwrap().coins()).enclosure();
+        assert_eq!((e.value.lo(), e.value.hi(), e.scale), (5.0, 5.0, 0));
+        #[cfg(feature = "mpfr")]
+        {
+            let coins = Coins::exact(&Rational::from((3, 4)));
+            assert_eq!(one_term(coins).exact(), 5);
         }
     }
 
