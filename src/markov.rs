@@ -621,6 +621,11 @@ pub struct AdditiveFunctional<T> {
     pub third_cumulant_rate: T,
     /// The asymptotic fourth-cumulant rate `lim kappa_4(S_T) / T`.
     pub fourth_cumulant_rate: T,
+    /// The power `j` whose `P^j z1` stood in for `P^T z1` in [`AdditiveFunctional::variance`]
+    /// (the cost: `j` sparse products): `T` itself, or the first `j < T` at which the
+    /// iterate was exactly constant or, checked at multiples of 64, its spread had fallen
+    /// to `1e-40` of the initial one ([`additive_functional`]).
+    pub power_used: u64,
 }
 
 /// Dense LU factorisation (partial pivoting on the nearest-`f64` magnitude, among pivots
@@ -813,12 +818,16 @@ pub fn additive_functional<T: Real>(
     let pz1 = step(&z1);
     let mut pt = pz1.clone();
     let initial = spread(&z1).to_f64_approx().abs();
-    for k in 1..steps {
+    let mut power_used = 1;
+    while power_used < steps {
         let sp = spread(&pt);
-        if sp.is_exact_zero() || (k % 64 == 0 && sp.to_f64_approx().abs() <= 1e-40 * initial) {
+        if sp.is_exact_zero()
+            || (power_used % 64 == 0 && sp.to_f64_approx().abs() <= 1e-40 * initial)
+        {
             break;
         }
         pt = step(&pt);
+        power_used += 1;
     }
     let t = zero.f64_like(steps as f64);
     let two = zero.int(2);
@@ -861,6 +870,7 @@ pub fn additive_functional<T: Real>(
         second_cumulant_rate: c2,
         third_cumulant_rate: c3,
         fourth_cumulant_rate: c4,
+        power_used,
     })
 }
 
@@ -1039,6 +1049,55 @@ mod pure_tests {
         assert!(e.contains("1 rows, 2 stationary weights, T = 3"), "{e}");
     }
 
+    /// A symmetric two-state chain that flips with probability 1/5 (second eigenvalue
+    /// `lambda = 3/5`), reward `h` for each step that lands in state 1; `pi = (1/2, 1/2)`.
+    /// `S_T` counts `h` per visit of state 1, so `Cov = h^2 lambda^k / 4` at lag `k` and
+    /// `Var S_T = h^2 (T / 4 + (1/2) sum_{k=1}^{T-1} (T - k) lambda^k)`, which tends to
+    /// `h^2 (T - 15/8)` (`sigma^2 = 1/4 + (1/2) lambda / (1 - lambda) = 1`, the offset
+    /// `(1/2) lambda / (1 - lambda)^2 = 15/8`). `z1 = h (-15/8, 15/8)` (antisymmetric, the
+    /// eigenvector of `lambda`), so the spread of `P^j z1` is `(15/4) h lambda^j`.
+    pub(super) fn flip_chain<T: Real>(flip: T, stay: T, h: T, zero: T) -> Vec<RewardRow<T>> {
+        vec![
+            vec![
+                (0, zero.clone(), stay.clone()),
+                (1, h.clone(), flip.clone()),
+            ],
+            vec![(0, zero, flip), (1, h, stay)],
+        ]
+    }
+
+    #[test]
+    fn the_finite_t_term_stops_where_the_iterate_has_settled() {
+        // flip_chain with h = 100 in f64. In exact arithmetic the products stop at j = 192
+        // (tests::the_finite_t_variance_is_exact_until_the_iterate_settles); in f64, z1
+        // carries a rounding-sized constant part pi z1, which every product keeps while
+        // the part along lambda decays below half its ulp: the iterate becomes exactly
+        // constant, no later than the spread test would stop it.
+        let rows = flip_chain(0.2, 0.8, 100.0, 0.0);
+        let t = 1_000_000u64;
+        let af = additive_functional(&rows, &[0.5, 0.5], t).unwrap();
+        assert!(
+            af.power_used > 64 && af.power_used <= 192,
+            "{}",
+            af.power_used
+        );
+        let want = 1e4 * (t as f64 - 15.0 / 8.0);
+        assert!(
+            (af.variance - want).abs() <= 1e-12 * want,
+            "{} vs {want}",
+            af.variance
+        );
+        // Below 64 steps the iterate is never tested against the spread: all of them.
+        let af = additive_functional(&rows, &[0.5, 0.5], 63).unwrap();
+        assert_eq!(af.power_used, 63);
+        let af = additive_functional(&rows, &[0.5, 0.5], 1).unwrap();
+        assert_eq!(af.power_used, 1);
+        // Independent steps (equal rows): z1 = 0, so P z1 is exactly constant at once.
+        let row = vec![(0, 0.0, 0.5), (1, 1.0, 0.5)];
+        let af = additive_functional(&[row.clone(), row], &[0.5, 0.5], 1_000_000).unwrap();
+        assert_eq!((af.power_used, af.variance), (1, 250_000.0));
+    }
+
     #[test]
     fn the_verified_solve_encloses_a_birth_death_law() {
         // A birth-death chain on 0..=4 with up 1/3, down 2/3 (reflecting): its law is
@@ -1156,16 +1215,19 @@ mod tests {
         core::array::from_fn(|k| f[k].iter().sum::<Rational>())
     }
 
-    fn cumulants(m: &[Rational; 5]) -> (Rational, Rational) {
+    /// `(kappa_2, kappa_3, kappa_4)` from the raw moments: `kappa_3 = mu_3` and
+    /// `kappa_4 = mu_4 - 3 mu_2^2`, with the central moments `mu_k` expanded binomially.
+    fn cumulants(m: &[Rational; 5]) -> (Rational, Rational, Rational) {
         let mean = m[1].clone();
         let c2 = &m[2] - Rational::from(&mean * &mean);
         // central moments
         let mu2 = c2.clone();
+        let m3c = m[3].clone() - Rational::from(&mean * &m[2]) * 3 + 2 * mean.clone().pow(3);
         let m4c = m[4].clone() - Rational::from(&mean * &m[3]) * 4
             + (6 * Rational::from(&mean * &mean) * &m[2])
             - (3 * mean.clone().pow(4));
         let k4 = m4c - (3 * Rational::from(&mu2 * &mu2));
-        (c2, k4)
+        (c2, m3c, k4)
     }
 
     #[test]
@@ -1173,7 +1235,7 @@ mod tests {
         let (rows, pi) = chain();
         for t in [1u64, 2, 3, 7, 20] {
             let af = additive_functional(&rows, &pi, t).unwrap();
-            let (var, _) = cumulants(&raw_moments(&rows, &pi, t));
+            let (var, _, _) = cumulants(&raw_moments(&rows, &pi, t));
             assert_eq!(af.variance.as_rational().unwrap(), &var, "T = {t}");
         }
     }
@@ -1186,20 +1248,59 @@ mod tests {
         assert_eq!(af.variance_rate, af.second_cumulant_rate);
         // kappa_k(S_{T+1}) - kappa_k(S_T) -> rate, geometrically (second eigenvalue of P
         // is about 0.65 in modulus here: the increment at T = 40 is still 6e-9 off, at T = 120 below 1e-12).
-        let (v40, k40) = cumulants(&raw_moments(&rows, &pi, 120));
-        let (v41, k41) = cumulants(&raw_moments(&rows, &pi, 121));
+        let (v40, t40, k40) = cumulants(&raw_moments(&rows, &pi, 120));
+        let (v41, t41, k41) = cumulants(&raw_moments(&rows, &pi, 121));
         let inc_v = Rational::from(&v41 - &v40).to_f64();
+        let inc_t = Rational::from(&t41 - &t40).to_f64();
         let inc_k = Rational::from(&k41 - &k40).to_f64();
         assert!(
             (inc_v - af.variance_rate.to_f64_approx()).abs() < 1e-10,
             "{inc_v} vs {}",
             af.variance_rate.to_f64_approx()
         );
+        let c3 = af.third_cumulant_rate.to_f64_approx();
+        assert!(
+            (inc_t - c3).abs() < 1e-9 * c3.abs().max(1.0),
+            "{inc_t} vs {c3}"
+        );
         let c4 = af.fourth_cumulant_rate.to_f64_approx();
         assert!(
             (inc_k - c4).abs() < 1e-9 * c4.abs().max(1.0),
             "{inc_k} vs {c4}"
         );
+    }
+
+    #[test]
+    fn the_finite_t_variance_is_exact_until_the_iterate_settles() {
+        // pure_tests::flip_chain in exact arithmetic, h = 100. At T = 100 no test of the
+        // spread stops the products (the one at j = 64 sees (3/5)^64, about 6e-15), so
+        // Var S_T is the exact sum of the covariances (its docs).
+        let rows = super::pure_tests::flip_chain(q(1, 5), q(4, 5), q(100, 1), q(0, 1));
+        let pi = [q(1, 2), q(1, 2)];
+        let lambda = r(3, 5);
+        let t = 100u64;
+        let lags: Rational = (1..t)
+            .map(|k| Rational::from(t - k) * lambda.clone().pow(k as u32))
+            .sum();
+        let want = (Rational::from((t, 4)) + lags / 2) * 10_000;
+        let af = additive_functional(&rows, &pi, t).unwrap();
+        assert_eq!(
+            (af.power_used, af.variance.as_rational().unwrap()),
+            (t, &want)
+        );
+        // At T = 10^6: the spread of P^j z1 is 375 (3/5)^j, below 1e-40 of the initial
+        // 375 from j = 181 on (40 / log10(5/3) = 180.3), tested at multiples of 64: the
+        // products stop at j = 192 (a test against 1e-40 / 375 instead would wait to 256,
+        // a test at every j stop at 181). Var S_T = 10^4 (T - 15/8)
+        // but for the neglected (3/5)^T-sized terms and the part P^192 z1 - P^T z1 of
+        // 375 (3/5)^192, below 10^-40 of the variance. The iterate's values are opposite
+        // (z1 antisymmetric), so a spread read as max + min would stop at once.
+        let t = 1_000_000u64;
+        let af = additive_functional(&rows, &pi, t).unwrap();
+        assert_eq!(af.power_used, 192);
+        let want: Rational = (Rational::from(t) - r(15, 8)) * 10_000;
+        let off = Rational::from(af.variance.as_rational().unwrap() - &want).abs();
+        assert!(off < want.clone() * r(1, 10).pow(40), "{}", off.to_f64());
     }
 
     #[test]
@@ -1212,6 +1313,8 @@ mod tests {
         let af = additive_functional(&rows, &pi, 5).unwrap();
         assert_eq!(af.variance, q(10, 9));
         assert_eq!(af.variance_rate, q(2, 9));
+        // kappa_3 = q(1-q)(1-2q) = (2/9)(1/3).
+        assert_eq!(af.third_cumulant_rate, q(2, 27));
         assert_eq!(af.fourth_cumulant_rate, q(-2, 27));
         // The same in f64.
         let rows64: Vec<RewardRow<f64>> = rows
