@@ -25,7 +25,10 @@ pub struct Limit {
     pub source: &'static str,
 }
 
-fn read(path: &str) -> Option<String> {
+/// The file system as the limits see it: a path's text, or `None` when unreadable.
+type Reader<'a> = &'a dyn Fn(&str) -> Option<String>;
+
+fn read_file(path: &str) -> Option<String> {
     std::fs::read_to_string(path).ok()
 }
 
@@ -80,7 +83,7 @@ fn cgroup_paths(text: &str) -> (Option<String>, Option<String>) {
     (v2, v1)
 }
 
-fn cgroup_limit() -> Option<Limit> {
+fn cgroup_limit(read: Reader) -> Option<Limit> {
     let (v2, v1) = cgroup_paths(&read("/proc/self/cgroup")?);
     if let Some(path) = v2 {
         // The limit of the process's own cgroup and of each ancestor up to the root.
@@ -131,6 +134,11 @@ fn cgroup_limit() -> Option<Limit> {
 
 /// Every limit this process is under that can be read (see the module docs).
 pub fn limits() -> Vec<Limit> {
+    limits_in(&read_file)
+}
+
+/// [`limits`] as read through `read`.
+fn limits_in(read: Reader) -> Vec<Limit> {
     let mut out = Vec::new();
     if let Some(bytes) = read("/proc/meminfo").and_then(|t| kb_field(&t, "MemAvailable")) {
         out.push(Limit {
@@ -147,7 +155,7 @@ pub fn limits() -> Vec<Limit> {
             source: "RLIMIT_AS",
         });
     }
-    if let Some(l) = cgroup_limit() {
+    if let Some(l) = cgroup_limit(read) {
         out.push(l);
     }
     out
@@ -227,6 +235,117 @@ mod tests {
         let (v2, v1) = cgroup_paths("12:memory:/user/a\n0::/user.slice/x.scope\n");
         assert_eq!(v2.as_deref(), Some("/user.slice/x.scope"));
         assert_eq!(v1.as_deref(), Some("/user/a"));
+    }
+
+    /// A made-up file system: the given paths and their texts, nothing else readable.
+    fn files<'a>(tree: &'a [(&'a str, &'a str)]) -> impl Fn(&str) -> Option<String> + 'a {
+        move |path| {
+            tree.iter()
+                .find(|(p, _)| *p == path)
+                .map(|(_, t)| t.to_string())
+        }
+    }
+
+    #[test]
+    fn the_cgroup_v2_limit_is_the_least_free_of_the_cgroup_and_its_ancestors() {
+        // /a/b has no limit, /a has 10^6 with 4 10^5 used, the root 5 10^5 with none used
+        // (cgroup-v2.rst: a limit applies to the whole subtree).
+        let tree = [
+            ("/proc/self/cgroup", "0::/a/b\n"),
+            ("/sys/fs/cgroup/a/b/memory.max", "max\n"),
+            ("/sys/fs/cgroup/a/b/memory.current", "1000\n"),
+            ("/sys/fs/cgroup/a/memory.max", "1000000\n"),
+            ("/sys/fs/cgroup/a/memory.current", "400000\n"),
+            ("/sys/fs/cgroup/memory.max", "500000\n"),
+        ];
+        let want = |bytes| Limit {
+            bytes,
+            source: "cgroup memory.max",
+        };
+        assert_eq!(cgroup_limit(&files(&tree)), Some(want(500_000)));
+        // Without the root's limit, the ancestor's free 6 10^5; with a trailing slash too.
+        assert_eq!(cgroup_limit(&files(&tree[..5])), Some(want(600_000)));
+        let mut slash = tree;
+        slash[0].1 = "0::/a/b/\n";
+        assert_eq!(cgroup_limit(&files(&slash)), Some(want(500_000)));
+        // A process in the root cgroup reads the root only.
+        let root = [
+            ("/proc/self/cgroup", "0::/\n"),
+            ("/sys/fs/cgroup/memory.max", "700000\n"),
+            ("/sys/fs/cgroup/a/memory.max", "1\n"),
+        ];
+        assert_eq!(cgroup_limit(&files(&root)), Some(want(700_000)));
+        // No limit anywhere on the v2 path, no v1 files: none.
+        assert_eq!(cgroup_limit(&files(&tree[..3])), None);
+        assert_eq!(cgroup_limit(&files(&[])), None);
+    }
+
+    #[test]
+    fn the_cgroup_v1_limit_is_read_under_the_memory_controller() {
+        let tree = [
+            ("/proc/self/cgroup", "4:cpu,memory:/job\n"),
+            (
+                "/sys/fs/cgroup/memory/job/memory.limit_in_bytes",
+                "2000000\n",
+            ),
+            (
+                "/sys/fs/cgroup/memory/job/memory.usage_in_bytes",
+                "500000\n",
+            ),
+        ];
+        let l = cgroup_limit(&files(&tree));
+        assert_eq!(
+            l,
+            Some(Limit {
+                bytes: 1_500_000,
+                source: "cgroup memory.limit_in_bytes",
+            })
+        );
+        // v1's "no limit" (PAGE_COUNTER_MAX pages) is none.
+        let mut free = tree;
+        free[1].1 = "9223372036854771712\n";
+        assert_eq!(cgroup_limit(&files(&free)), None);
+    }
+
+    #[test]
+    fn every_readable_limit_is_listed_and_the_guard_takes_the_least() {
+        // MemAvailable 2 GB (2000000 kB: /proc/meminfo is in kB of 1024 bytes), an
+        // address-space limit 4 GiB with 1 GiB mapped, and a cgroup with 1.5 10^9 free.
+        let tree = [
+            (
+                "/proc/meminfo",
+                "MemTotal: 9000000 kB\nMemAvailable:    2000000 kB\n",
+            ),
+            (
+                "/proc/self/limits",
+                "Max address space         4294967296           unlimited            bytes\n",
+            ),
+            ("/proc/self/status", "VmPeak: 1 kB\nVmSize:  1048576 kB\n"),
+            ("/proc/self/cgroup", "0::/\n"),
+            ("/sys/fs/cgroup/memory.max", "2000000000\n"),
+            ("/sys/fs/cgroup/memory.current", "500000000\n"),
+        ];
+        let got = limits_in(&files(&tree));
+        let sources: Vec<(&str, u64)> = got.iter().map(|l| (l.source, l.bytes)).collect();
+        assert_eq!(
+            sources,
+            [
+                ("MemAvailable", 2_048_000_000),
+                ("RLIMIT_AS", 3 << 30),
+                ("cgroup memory.max", 1_500_000_000),
+            ]
+        );
+        assert!(limits_in(&files(&[])).is_empty());
+        // A request of exactly the limit fits; one byte more does not.
+        let limit = got.into_iter().min_by_key(|l| l.bytes);
+        assert!(check_fits_within("exactly", 1_500_000_000, limit.clone()).is_ok());
+        assert!(check_fits_within("one more", 1_500_000_001, limit).is_err());
+        // The largest cgroup value that is a limit, and the first that means none.
+        assert_eq!(
+            parse_cgroup_limit(&((1u64 << 62) - 1).to_string()),
+            Some((1 << 62) - 1)
+        );
+        assert_eq!(parse_cgroup_limit(&(1u64 << 62).to_string()), None);
     }
 
     #[test]
