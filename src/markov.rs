@@ -1099,6 +1099,25 @@ mod pure_tests {
     }
 
     #[test]
+    fn a_functional_is_enclosed_and_needs_one_value_per_state() {
+        // The chain staying 1/2, moving 1/2 from either state: pi = (1/2, 1/2), so the
+        // functional of the values 1 and 3 is 2.
+        let half = Enclosure::ratio(1, 2);
+        let rows: Vec<Row<Enclosure>> = vec![vec![(0, half), (1, half)]; 2];
+        let h = [Enclosure::point(1.0), Enclosure::point(3.0)];
+        let e = stationary_functional(&rows, &[0, 1], &h).unwrap();
+        assert!(
+            e.lo() <= 2.0 && 2.0 <= e.hi() && e.hi() - e.lo() < 1e-15,
+            "{e}"
+        );
+        let err = stationary_functional(&rows, &[0, 1], &h[..1]).unwrap_err();
+        assert!(
+            err.to_string().contains("1 values for a class of 2 states"),
+            "{err}"
+        );
+    }
+
+    #[test]
     fn the_verified_solve_encloses_a_birth_death_law() {
         // A birth-death chain on 0..=4 with up 1/3, down 2/3 (reflecting): its law is
         // proportional to (1/2)^k (detailed balance, by hand): 16/31, 8/31, 4/31, ...
@@ -1129,6 +1148,7 @@ mod pure_tests {
             .collect();
         assert_eq!(closed_classes(&rows), vec![vec![0, 1, 2, 3, 4]]);
         let pi = stationary_enclosure(&rows, &[0, 1, 2, 3, 4]).unwrap();
+        assert_eq!(pi.len(), 5);
         for (k, x) in pi.iter().enumerate() {
             let exact = f64::from(16u32 >> k) / 31.0;
             assert!(x.lo() <= exact * (1.0 + 1e-15) && exact * (1.0 - 1e-15) <= x.hi());
