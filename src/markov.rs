@@ -1101,13 +1101,14 @@ mod pure_tests {
     #[test]
     fn a_functional_is_enclosed_and_needs_one_value_per_state() {
         // The chain staying 1/2, moving 1/2 from either state: pi = (1/2, 1/2), so the
-        // functional of the values 1 and 3 is 2.
+        // functional of the values 1 and 3 is 2, within an absolute width about
+        // s u ||B|| ||y|| (its docs).
         let half = Enclosure::ratio(1, 2);
         let rows: Vec<Row<Enclosure>> = vec![vec![(0, half), (1, half)]; 2];
         let h = [Enclosure::point(1.0), Enclosure::point(3.0)];
         let e = stationary_functional(&rows, &[0, 1], &h).unwrap();
         assert!(
-            e.lo() <= 2.0 && 2.0 <= e.hi() && e.hi() - e.lo() < 1e-15,
+            e.lo() <= 2.0 && 2.0 <= e.hi() && e.hi() - e.lo() < 1e-14,
             "{e}"
         );
         let err = stationary_functional(&rows, &[0, 1], &h[..1]).unwrap_err();
