@@ -51,14 +51,12 @@ fn lex_decimal(t: &str) -> Result<DecimalParts<'_>, String> {
     }
     let exp: i64 = match exponent {
         None => 0,
-        Some(e) => {
-            let digits = e.strip_prefix(['+', '-']).unwrap_or(e);
-            if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) || digits.len() > 12
-            {
-                return Err("bad exponent".into());
-            }
-            e.parse::<i64>().map_err(|_| "bad exponent".to_string())?
+        // At most 12 digits after an optional sign (far inside i64); `parse` refuses
+        // an empty exponent, a second sign and any other character.
+        Some(e) if e.strip_prefix(['+', '-']).unwrap_or(e).len() > 12 => {
+            return Err("bad exponent".into())
         }
+        Some(e) => e.parse::<i64>().map_err(|_| "bad exponent".to_string())?,
     };
     Ok(DecimalParts {
         negative,
@@ -66,4 +64,36 @@ fn lex_decimal(t: &str) -> Result<DecimalParts<'_>, String> {
         frac_part,
         exp,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn exponent(t: &str) -> Result<i64, String> {
+        lex_decimal(t).map(|p| p.exp)
+    }
+
+    #[test]
+    fn an_exponent_has_at_most_twelve_digits_after_its_sign() {
+        assert_eq!(exponent("1e000000000012"), Ok(12));
+        assert_eq!(exponent("1e-999999999999"), Ok(-999_999_999_999));
+        assert_eq!(exponent("1E+7"), Ok(7));
+        for t in [
+            "1e0000000000001",
+            "1e+0000000000001",
+            "1e",
+            "1e+",
+            "1e+-5",
+            "1e5x",
+            "1e 5",
+        ] {
+            assert_eq!(exponent(t), Err("bad exponent".to_string()), "{t}");
+        }
+        let p = lex_decimal("-12.50e3").unwrap();
+        assert_eq!(
+            (p.negative, p.int_part, p.frac_part, p.exp),
+            (true, "12", "50", 3)
+        );
+    }
 }

@@ -305,6 +305,52 @@ mod tests {
     }
 
     #[test]
+    fn each_ceiling_holds_exactly_at_its_limit() {
+        // max_digits = 10: 10 significant digits, exponents within +-10 (as typed and
+        // after moving the point), 4 10 + 64 = 104 digits typed, and 10^10 (34 bits) as
+        // the largest size of a numerator or denominator (floor(10 log2 10) + 1 = 34).
+        let ten = InputLimits { max_digits: 10 };
+        let ok = |t: &str| parse_exact_within("rho", t, &ten);
+        let refused = |t: &str, needle: &str| {
+            let e = ok(t).unwrap_err().to_string();
+            assert!(e.contains(needle), "{t}: {e}");
+        };
+        assert_eq!(ok("1234567890").unwrap(), 1_234_567_890);
+        refused("12345678901", "11 significant digits, more than 10");
+        assert_eq!(ok("1e10").unwrap(), 10_000_000_000u64);
+        refused("1e11", "exponent beyond +-10");
+        assert_eq!(ok("1e-10").unwrap(), Rational::from((1, 10_000_000_000u64)));
+        assert_eq!(
+            ok("0.1e-9").unwrap(),
+            Rational::from((1, 10_000_000_000u64))
+        );
+        refused(
+            "0.1e-10",
+            "exponent -11 after moving the decimal point, beyond +-10",
+        );
+        // Leading zeros count only against the digits typed.
+        assert_eq!(ok(&"0".repeat(104)).unwrap(), 0);
+        refused(&"0".repeat(105), "105 digits typed, more than 104");
+        refused(
+            &format!("0.{}", "0".repeat(104)),
+            "105 digits typed, more than 104",
+        );
+        // 10^10 has 34 bits and passes; 2 10^10 has 35.
+        assert_eq!(
+            ok("1/1e10").unwrap(),
+            Rational::from((1, 10_000_000_000u64))
+        );
+        refused(
+            "2e10",
+            "its numerator in lowest terms has more than 10 digits",
+        );
+        refused(
+            "1/2e10",
+            "its denominator in lowest terms has more than 10 digits",
+        );
+    }
+
+    #[test]
     fn exact_inputs_agree_and_name_bad_values() {
         let three_quarters = Rational::from((3, 4));
         for got in [
