@@ -499,6 +499,14 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(e.contains("bogus"), "{e}");
+        // Sizes are plain decimal integers: a sign, which Rust's parse would take, is not.
+        for bad in ["random-sequential,+4,1,", "random-sequential,4,1e0,"] {
+            let text = file("ring.csv")
+                .unwrap()
+                .replacen("random-sequential,4,1,", bad, 1);
+            let e = parse_ring_rows(&text).unwrap_err().to_string();
+            assert!(e.contains("not a decimal integer"), "{bad}: {e}");
+        }
         assert!(table("flow/nope.csv")
             .unwrap_err()
             .to_string()

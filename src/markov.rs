@@ -1119,6 +1119,26 @@ mod pure_tests {
     }
 
     #[test]
+    fn wide_rows_give_an_enclosure_of_every_law_they_admit() {
+        // Both off-diagonal moves enclosed by [1/4, 3/4] (and the stays likewise): every
+        // kernel with P01 = a, P10 = b in that range is admitted, and pi0 = b / (a + b)
+        // takes every value of [1/4, 3/4] (a, b at the corners, by hand). The proof
+        // evaluates the residual over the whole boxes, so each enclosure must hold them.
+        let wide = Enclosure::from_range(0.25, 0.75);
+        let rows: Vec<Row<Enclosure>> = vec![vec![(0, wide), (1, wide)]; 2];
+        let pi = stationary_enclosure(&rows, &[0, 1]).unwrap();
+        for (a, b) in [(0.25, 0.25), (0.25, 0.75), (0.75, 0.25), (0.75, 0.75)] {
+            let pi0: f64 = b / (a + b);
+            assert!(pi[0].lo() <= pi0 && pi0 <= pi[0].hi(), "{a} {b}: {}", pi[0]);
+            assert!(
+                pi[1].lo() <= 1.0 - pi0 && 1.0 - pi0 <= pi[1].hi(),
+                "{a} {b}: {}",
+                pi[1]
+            );
+        }
+    }
+
+    #[test]
     fn the_verified_solve_encloses_a_birth_death_law() {
         // A birth-death chain on 0..=4 with up 1/3, down 2/3 (reflecting): its law is
         // proportional to (1/2)^k (detailed balance, by hand): 16/31, 8/31, 4/31, ...
