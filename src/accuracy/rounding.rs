@@ -356,3 +356,202 @@ exposes, near-ties and exact ties (docs/benchmarks.md counts them for three form
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Calibration, Model, Quantity};
+
+    fn point(v: f64) -> Interval {
+        Interval::from_f64(AUDIT_BITS, v)
+    }
+
+    /// `[a, b]` at the audit's precision, `a` and `b` given as `f64` sums `a0 + a1`.
+    fn range(a: (f64, f64), b: (f64, f64)) -> Interval {
+        let end = |(x, y): (f64, f64)| {
+            let mut f = Float::with_val(AUDIT_BITS, x);
+            f += y;
+            f
+        };
+        Interval::new(end(a), end(b)).unwrap()
+    }
+
+    #[test]
+    fn the_midpoints_are_halfway_to_each_neighbour_in_the_values_type() {
+        let f = |x: f64| Float::with_val(AUDIT_BITS, x);
+        let pair = |(a, b): (Float, Float)| (a.to_f64(), b.to_f64());
+        // 1 has the gap 2^-53 below and 2^-52 above in f64, 2^-24 and 2^-23 in f32.
+        assert_eq!(
+            pair(midpoints(1.0f64)),
+            (1.0 - 2f64.powi(-54), 1.0 + 2f64.powi(-53))
+        );
+        assert_eq!(
+            pair(midpoints(1.0f32)),
+            (1.0 - 2f64.powi(-25), 1.0 + 2f64.powi(-24))
+        );
+        // The least subnormals: the midpoints 2^-1075 and 3 2^-1075 are not f64s, but
+        // exact at 128 bits; and about 0, symmetric.
+        let tiny = f64::from_bits(1);
+        let (below, above) = midpoints(tiny);
+        assert_eq!((below, above), (f(tiny) / 2, f(tiny) * 3 / 2));
+        let (below, above) = midpoints(f32::from_bits(1));
+        let t32 = f64::from(f32::from_bits(1));
+        assert_eq!((below, above), (f(t32) / 2, f(t32) * 3 / 2));
+        assert_eq!(midpoints(0.0f64), (-f(tiny) / 2, f(tiny) / 2));
+    }
+
+    #[test]
+    fn an_enclosure_proves_a_value_right_wrong_or_decides_nothing() {
+        let up = 1.0f64.next_up();
+        let eps = 2f64.powi(-60);
+        // Strictly inside 1's midpoints: proved right; around its neighbour: wrong.
+        assert_eq!(
+            decide_by_enclosure(&range((1.0, -eps), (1.0, eps)), 1.0),
+            Some(true)
+        );
+        assert_eq!(decide_by_enclosure(&point(up), 1.0), Some(false));
+        assert_eq!(decide_by_enclosure(&point(1.0), up), Some(false));
+        // Below 1's lower midpoint too (1 - 2^-54 - 2^-60 rounds to 1 - 2^-53).
+        let low = range(
+            (1.0, -2f64.powi(-54) - 2.0 * eps),
+            (1.0, -2f64.powi(-54) - eps),
+        );
+        assert_eq!(decide_by_enclosure(&low, 1.0), Some(false));
+        // On a midpoint (an exact tie), or across one: nothing.
+        let tie = 2f64.powi(-53);
+        assert_eq!(
+            decide_by_enclosure(&range((1.0, tie), (1.0, tie)), 1.0),
+            None
+        );
+        assert_eq!(
+            decide_by_enclosure(&range((1.0, tie), (1.0, tie)), up),
+            None
+        );
+        assert_eq!(
+            decide_by_enclosure(&range((1.0, 0.0), (1.0, 2.0 * tie)), 1.0),
+            None
+        );
+        assert_eq!(
+            decide_by_enclosure(&range((1.0, -tie), (1.0, 0.0)), 1.0),
+            None
+        );
+        // A non-finite value or an enclosure with a NaN end: nothing.
+        assert_eq!(decide_by_enclosure(&point(1.0), f64::INFINITY), None);
+        assert_eq!(decide_by_enclosure(&point(f64::NAN), 1.0), None);
+        // f32 midpoints for an f32 value: 1 + 2^-30 is inside f32's, 1 + 2^-23 is not.
+        assert_eq!(
+            decide_by_enclosure(&point(1.0 + 2f64.powi(-30)), 1.0f32),
+            Some(true)
+        );
+        assert_eq!(
+            decide_by_enclosure(&point(1.0 + 2f64.powi(-23)), 1.0f32),
+            Some(false)
+        );
+    }
+
+    #[test]
+    fn a_wrong_value_is_counted_with_its_example_and_a_tie_goes_to_the_reference() {
+        let mut a = RoundingAudit::empty("t".into(), FloatType::F64);
+        let up = 1.0f64.next_up();
+        let tie = range((1.0, 2f64.powi(-53)), (1.0, 2f64.powi(-53)));
+        // Proved right by the enclosure: the reference is not asked.
+        a.record((0.5, 0.25), (1.0, Level::DoubleDouble), &point(1.0), || {
+            panic!("not needed")
+        });
+        // Proved wrong: counted, with the reference's value in the example.
+        a.record((0.5, 0.75), (up, Level::Mpfr), &point(1.0), || Some(1.0));
+        // A tie: the reference decides (1 is even), both ways; undecided is wrong.
+        a.record((0.125, 0.5), (1.0, Level::Exact), &tie, || Some(1.0));
+        a.record((0.25, 0.5), (up, Level::Exact), &tie, || Some(1.0));
+        a.record((0.375, 0.5), (1.0, Level::Faithful), &tie, || None);
+        assert_eq!((a.samples, a.misrounded, a.near_ties), (5, 3, 3));
+        assert_eq!(a.levels, [0, 1, 1, 2, 1]);
+        // (The third example's expected value is NaN: undecided.)
+        assert_eq!(
+            a.examples[..2],
+            [(0.5, 0.75, up, 1.0), (0.25, 0.5, up, 1.0)]
+        );
+        assert_eq!(a.examples.len(), 3);
+        assert_eq!(a.examples[2].0..a.examples[2].2, 0.375..1.0);
+        assert!(a.examples[2].3.is_nan());
+        // Left the fast path: MPFR, exact and faithful, 4 of 5.
+        assert_eq!(a.slow_fraction(), 0.8);
+        // At most 10 examples are kept, also across a merge.
+        let mut b = a.clone();
+        for _ in 0..12 {
+            b.record((0.5, 0.5), (up, Level::Plain), &point(1.0), || Some(1.0));
+        }
+        assert_eq!((b.misrounded, b.examples.len(), b.levels[0]), (15, 10, 12));
+        let mut c = a.clone();
+        c.merge(b.clone());
+        assert_eq!(
+            (c.samples, c.misrounded, c.near_ties, c.levels),
+            (22, 18, 6, [12, 2, 2, 4, 2])
+        );
+        assert_eq!(c.examples.len(), 10);
+        assert_eq!(c.examples[..2], a.examples[..2]);
+        // a's three, then b's first seven: a's three again and four of the new ones.
+        assert_eq!(c.examples[3], (0.5, 0.75, up, 1.0));
+        assert_eq!(c.examples[6..], [(0.5, 0.5, up, 1.0); 4]);
+    }
+
+    #[test]
+    fn the_audit_is_the_same_on_any_number_of_threads_and_skips_undefined_inputs() {
+        let flow = Formula::new(Quantity::FlowCal, Model::Parallel, Calibration::Linear);
+        let one = audit::<f64>(&flow, 40, 7, 1);
+        assert!(one.samples >= 40 && one.misrounded == 0, "{one:?}");
+        assert_eq!(one.levels.iter().sum::<usize>(), one.samples);
+        for threads in [2, 3, 1000] {
+            assert_eq!(
+                audit::<f64>(&flow, 40, 7, threads),
+                one,
+                "{threads} threads"
+            );
+        }
+        // rho_rw of `max` is not defined at rho_ca = 1: skipped, not counted.
+        let rw = Formula::new(Quantity::RhoRw, Model::RandomSequential, Calibration::Max);
+        let a = audit_points::<f32>(&rw, &[(0.5, 0.5), (1.0, 0.5), (0.25, 0.5)]);
+        assert_eq!((a.samples, a.misrounded, a.ty), (2, 0, FloatType::F32));
+        assert_eq!(audit_points::<f64>(&rw, &[]).samples, 0);
+    }
+
+    #[test]
+    fn the_report_says_all_correct_only_when_no_value_is_misrounded() {
+        let mut good = RoundingAudit::empty("parallel/flow".into(), FloatType::F64);
+        good.samples = 7;
+        good.levels = [0, 6, 1, 0, 0];
+        let mut bad = RoundingAudit::empty("rho_ca".into(), FloatType::F32);
+        bad.samples = 5;
+        bad.misrounded = 1;
+        bad.levels = [5, 0, 0, 0, 0];
+        bad.examples.push((0.5, 0.25, 1.0, 0.75));
+        let ok = rounding_markdown(&[good.clone()], "cmd");
+        assert!(ok.contains("Generated by `cmd`"), "{ok}");
+        assert!(
+            ok.contains("**Correctly rounded in all 7 cases** (1 formula and type pairs, at least 7 inputs each)"),
+            "{ok}"
+        );
+        assert!(
+            ok.contains("| `parallel/flow` | 7 | 0 | 0 | 6 | 1 | 0 | 0 | 1.43e-1 |"),
+            "{ok}"
+        );
+        assert!(!ok.contains("Misrounded examples"), "{ok}");
+        let no = rounding_markdown(&[good, bad], "cmd");
+        assert!(
+            no.contains("**1 of 12 values are NOT correctly rounded**"),
+            "{no}"
+        );
+        assert!(!no.contains("Correctly rounded in all"), "{no}");
+        assert!(
+            no.contains("| `rho_ca` | 5 | 1 | 5 | 0 | 0 | 0 | 0 | 0.00e0 |"),
+            "{no}"
+        );
+        assert!(
+            no.contains("| `rho_ca` | f32 | 0x1p-1 | 0x1p-2 | 0x1p+0 | 0x1.8p-1 |"),
+            "{no}"
+        );
+        // The f32 row sits under the f32 heading, after the f64 one.
+        assert!(no.find("## f64").unwrap() < no.find("`parallel/flow` | 7").unwrap());
+        assert!(no.find("## f32").unwrap() < no.find("`rho_ca` | 5").unwrap());
+    }
+}
