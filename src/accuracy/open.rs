@@ -394,3 +394,178 @@ pub fn open_markdown(measurements: &[OpenMeasurement], samples: usize, seed: u64
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rug::Float;
+
+    fn q(n: i64, d: i64) -> Exact {
+        Exact::new(Rational::from((n, d)))
+    }
+
+    /// `(x, p)` where `sqrt(1 - p)` is rational and `x` is below every rule's `alpha_c(p)`
+    /// (`p / 2` for random-sequential, `1 - sqrt(1 - p)` otherwise), so every form is a
+    /// rational function of rationals and exact.
+    const POINTS: [((i64, i64), (i64, i64)); 3] =
+        [((1, 8), (3, 4)), ((1, 4), (3, 4)), ((1, 9), (8, 9))];
+
+    #[test]
+    fn the_formulas_are_named_for_the_report_and_know_which_take_a_rate() {
+        let names: Vec<String> = OpenFormula::all().iter().map(OpenFormula::name).collect();
+        // Five rules have a limit law besides rule-184 (random-sequential, parallel, both
+        // ordered sequential updates, sublattice-parallel), each with every quantity.
+        assert_eq!(names.len(), 5 * OpenQuantity::ALL.len(), "{names:?}");
+        assert_eq!(
+            names[6..8],
+            ["open/parallel/alpha_c", "open/parallel/current_mc"]
+        );
+        assert!(
+            names.contains(&"open/parallel/alpha_c".to_string()),
+            "{names:?}"
+        );
+        assert!(
+            !names.iter().any(|n| n.starts_with("open/rule-184/")),
+            "{names:?}"
+        );
+        let quantities: Vec<(&str, bool)> = OpenQuantity::ALL
+            .iter()
+            .map(|q| (q.name(), q.takes_rate()))
+            .collect();
+        assert_eq!(
+            quantities,
+            [
+                ("alpha_c", false),
+                ("current_mc", false),
+                ("current_ld", true),
+                ("bulk_ld", true),
+                ("bulk_hd", true),
+                ("bulk_coexistence", true),
+            ]
+        );
+    }
+
+    #[test]
+    fn the_naive_forms_are_the_stable_ones_rewritten_and_shipped_rounds_them() {
+        // In exact arithmetic the naive forms equal the rooms' stable ones (the module
+        // docs: only their rounding differs), and the shipped f64 is the stable exact
+        // value rounded to nearest (every input here is an exact f64).
+        for f in OpenFormula::all() {
+            for ((xn, xd), (pn, pd)) in POINTS {
+                let (x, p) = (q(xn, xd), q(pn, pd));
+                let stable = f.stable(&x, &p).unwrap();
+                let naive = f.naive(&x, &p).unwrap();
+                let name = f.name();
+                let exact = stable
+                    .as_rational()
+                    .unwrap_or_else(|| panic!("{name}: {stable:?}"));
+                assert_eq!(
+                    naive.as_rational(),
+                    Some(exact),
+                    "{name} at {xn}/{xd}, {pn}/{pd}"
+                );
+                let nearest = Float::with_val(53, exact).to_f64();
+                let (xf, pf) = (xn as f64 / xd as f64, pn as f64 / pd as f64);
+                if xd == 9 {
+                    continue; // 1/9 and 8/9 are not f64s
+                }
+                assert_eq!(f.shipped(xf, pf), Some(nearest), "{name}");
+                assert_eq!(
+                    f.shipped(xf as f32, pf as f32),
+                    Some(nearest as f32),
+                    "{name}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn a_formula_is_defined_for_p_in_its_range_and_rates_below_alpha_c() {
+        let ld = OpenFormula {
+            rule: OpenRule::Parallel,
+            quantity: OpenQuantity::LowDensityCurrent,
+        };
+        let mc = OpenFormula {
+            rule: OpenRule::Parallel,
+            quantity: OpenQuantity::MaximalCurrent,
+        };
+        // alpha_c(3/4) = 1/2 exactly for parallel.
+        for (x, p, want_ld, want_mc) in [
+            (0.25, 0.75, true, true),
+            (0.5f64.next_down(), 0.75, true, true),
+            (0.5, 0.75, false, true),
+            (0.0, 0.75, false, true),
+            (-0.25, 0.75, false, true),
+            (f64::NAN, 0.75, false, true),
+            (0.25, 1.0, true, true),
+            (0.25, 1.0f64.next_up(), false, false),
+            (0.25, 0.0, false, false),
+            (0.25, f64::NAN, false, false),
+        ] {
+            assert_eq!(ld.defined_at(x, p), want_ld, "LD at ({x}, {p})");
+            assert_eq!(mc.defined_at(x, p), want_mc, "MC at ({x}, {p})");
+        }
+    }
+
+    #[test]
+    fn a_measurement_reports_the_largest_error_its_input_and_the_rms() {
+        let f = OpenFormula {
+            rule: OpenRule::Parallel,
+            quantity: OpenQuantity::CriticalRate,
+        };
+        // The naive form's error grows as p -> 0 (cancellation in 1 - sqrt(1 - p)).
+        let points = [(0.0, 0.5), (0.0, 2f64.powi(-30)), (0.0, 2f64.powi(-10))];
+        let errors: Vec<[f64; 3]> = points
+            .iter()
+            .map(|&(x, p)| f.judge(x, p).unwrap().0.errors)
+            .collect();
+        let m = measure_open::<f64>(&f, &points).unwrap();
+        assert_eq!((m.samples, m.ty), (3, crate::accuracy::FloatType::F64));
+        for k in 0..3 {
+            let max = errors.iter().map(|e| e[k]).fold(0.0, f64::max);
+            let at = errors.iter().position(|e| e[k] == max).unwrap();
+            assert_eq!((m.max_ulp[k], m.worst[k]), (max, points[at]), "form {k}");
+            let rms = (errors.iter().map(|e| e[k] * e[k]).sum::<f64>() / 3.0).sqrt();
+            assert_eq!(m.rms_ulp[k], rms, "form {k}");
+        }
+        assert_eq!(m.worst[0], (0.0, 2f64.powi(-30)));
+        let none = measure_open::<f64>(&f, &[]).unwrap();
+        assert_eq!(
+            (none.samples, none.max_ulp, none.rms_ulp),
+            (0, [0.0; 3], [0.0; 3])
+        );
+    }
+
+    #[test]
+    fn the_open_report_has_one_row_per_formula_and_type() {
+        let f = OpenFormula {
+            rule: OpenRule::RandomSequential,
+            quantity: OpenQuantity::MaximalCurrent,
+        };
+        let m = |ty, max: [f64; 3]| OpenMeasurement {
+            formula: f,
+            ty,
+            samples: 12,
+            max_ulp: max,
+            rms_ulp: [0.25, 0.0005, 0.0],
+            worst: [(0.0, 0.5), (0.0, 0.25), (0.0, 0.125)],
+        };
+        let text = open_markdown(
+            &[
+                m(crate::accuracy::FloatType::F64, [3.0, 0.5, 0.0]),
+                m(crate::accuracy::FloatType::F32, [1e9, 0.0002, 0.0]),
+            ],
+            20_000,
+            7,
+        );
+        assert!(
+            text.contains("--samples 20000 --seed 7 --format md"),
+            "{text}"
+        );
+        let row64 = "| `open/random-sequential/current_mc` | 12 | Max = 3 ulp (RMS = 0.25 ulp) | Max = 0.5 ulp (RMS = 5.0e-4 ulp) | Max = 0 ulp (RMS = 0 ulp) | (0e0, 1.25e-1) |";
+        let row32 = "| `open/random-sequential/current_mc` | 12 | Max = 1.0e9 ulp (RMS = 0.25 ulp) | Max = 2.0e-4 ulp (RMS = 5.0e-4 ulp) | Max = 0 ulp (RMS = 0 ulp) | (0e0, 1.25e-1) |";
+        let (a, b) = (text.find(row64), text.find(row32));
+        assert!(a.is_some() && b.is_some(), "{text}");
+        assert!(text.find("## f64") < a && a < text.find("## f32") && text.find("## f32") < b);
+    }
+}
