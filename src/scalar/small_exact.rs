@@ -234,3 +234,189 @@ mod tests {
         assert_eq!(SmallExact::undecided().terminating_digits(), None);
     }
 }
+
+#[cfg(test)]
+mod edge_tests {
+    use super::*;
+
+    fn q(neg: bool, n: u128, d: u128) -> Option<(bool, u128, u128)> {
+        SmallExact::new(neg, n, d).value()
+    }
+
+    #[test]
+    fn fractions_are_kept_in_lowest_terms_with_an_unsigned_zero() {
+        assert_eq!(q(true, 6, 4), Some((true, 3, 2)));
+        assert_eq!(q(true, 0, 5), Some((false, 0, 1)));
+        assert_eq!(q(false, 7, 0), None);
+        assert_eq!((-SmallExact::new(false, 0, 3)).value(), Some((false, 0, 1)));
+        assert_eq!((-SmallExact::new(false, 2, 3)).value(), Some((true, 2, 3)));
+        assert_eq!((-SmallExact::undecided()).value(), None);
+        let x = SmallExact::new(false, 0, 1);
+        assert_eq!(x.int(-3).value(), Some((true, 3, 1)));
+        assert_eq!(x.int(i32::MIN).value(), Some((true, 1 << 31, 1)));
+        assert_eq!(x.int(0).value(), Some((false, 0, 1)));
+    }
+
+    #[test]
+    fn square_roots_are_taken_only_of_rational_squares_up_to_2_to_the_128() {
+        let r = |n: u128, d: u128| SmallExact::new(false, n, d).sqrt().value();
+        let big = u128::from(u64::MAX);
+        assert_eq!(r(big * big, 1), Some((false, big, 1)));
+        assert_eq!(r(big * big - 1, 1), None);
+        assert_eq!(r(big * big + 1, 1), None);
+        assert_eq!(r(u128::MAX, 1), None);
+        assert_eq!(r(9, 4), Some((false, 3, 2)));
+        assert_eq!(r(9, 2), None);
+        assert_eq!(r(2, 9), None);
+        assert_eq!(r(0, 1), Some((false, 0, 1)));
+        assert_eq!(r(1, 1), Some((false, 1, 1)));
+        assert_eq!(SmallExact::new(true, 4, 1).sqrt().value(), None);
+        assert_eq!(exact_isqrt(15), None);
+        assert_eq!(exact_isqrt(16), Some(4));
+        assert_eq!(exact_isqrt(17), None);
+    }
+
+    #[test]
+    fn a_double_is_its_exact_binary_value_within_128_bits() {
+        let f = |x: f64| SmallExact::from_f64(x).value();
+        assert_eq!(f(-1.5), Some((true, 3, 2)));
+        assert_eq!(f(-0.0), Some((false, 0, 1)));
+        assert_eq!(f(0.1), Some((false, 3_602_879_701_896_397, 1 << 55)));
+        assert_eq!(f(2f64.powi(127)), Some((false, 1 << 127, 1)));
+        assert_eq!(f(3.0 * 2f64.powi(126)), Some((false, 3 << 126, 1)));
+        assert_eq!(f(3.0 * 2f64.powi(127)), None);
+        assert_eq!(f(2f64.powi(128)), None);
+        assert_eq!(f(2f64.powi(-127)), Some((false, 1, 1 << 127)));
+        assert_eq!(f(2f64.powi(-128)), None);
+        assert_eq!(f(f64::from_bits(1)), None);
+        assert_eq!(f(f64::INFINITY), None);
+        assert_eq!(f(f64::NAN), None);
+        // Through Real: f64_like is the same conversion.
+        let z = SmallExact::new(false, 0, 1);
+        assert_eq!(z.f64_like(0.75).value(), Some((false, 3, 4)));
+    }
+
+    #[test]
+    fn order_and_sign_are_exact_or_undecided() {
+        let a = SmallExact::new(false, 1, 3);
+        let b = SmallExact::new(true, 1, 2);
+        let u = SmallExact::undecided();
+        assert_eq!(a.min(b), b);
+        assert_eq!(b.min(a), b);
+        assert_eq!(a.max(b), a);
+        assert_eq!(b.max(a), a);
+        assert_eq!(a.min(a), a);
+        assert_eq!(a.min(u), u);
+        assert_eq!(u.max(a), u);
+        assert_eq!(a.sign(), Some(Ordering::Greater));
+        assert_eq!(b.sign(), Some(Ordering::Less));
+        assert_eq!(SmallExact::new(true, 0, 2).sign(), Some(Ordering::Equal));
+        assert_eq!(u.sign(), None);
+        assert_eq!((a.to_f64_approx(), b.to_f64_approx()), (1.0 / 3.0, -0.5));
+        assert!(u.to_f64_approx().is_nan());
+    }
+
+    #[test]
+    fn arithmetic_gives_up_at_128_bits_instead_of_wrapping() {
+        let max = SmallExact::new(false, u128::MAX, 1);
+        let one = SmallExact::new(false, 1, 1);
+        assert_eq!((max + one).value(), None);
+        assert_eq!((max - one).value(), Some((false, u128::MAX - 1, 1)));
+        assert_eq!((-max - one).value(), None);
+        assert_eq!((max * SmallExact::new(false, 2, 1)).value(), None);
+        // 2^127 * (1/2): the cross-reduction keeps it in range.
+        let half = SmallExact::new(false, 1, 2);
+        assert_eq!(
+            (SmallExact::new(false, 1 << 127, 1) * half).value(),
+            Some((false, 1 << 126, 1))
+        );
+        // Denominators whose least common multiple overflows.
+        let p = SmallExact::new(false, 1, (1 << 127) - 1);
+        let r = SmallExact::new(false, 1, 3);
+        assert_eq!((p + r).value(), None);
+        assert_eq!((one / SmallExact::new(false, 0, 1)).value(), None);
+        assert_eq!((one / SmallExact::undecided()).value(), None);
+        assert_eq!((SmallExact::undecided() * one).value(), None);
+    }
+}
+
+#[cfg(all(test, feature = "mpfr"))]
+mod against_gmp {
+    use super::*;
+    use proptest::prelude::*;
+    use rug::{Integer, Rational};
+
+    fn exact(x: &SmallExact) -> Option<Rational> {
+        let (neg, n, d) = x.value()?;
+        let q = Rational::from((Integer::from(n), Integer::from(d)));
+        Some(if neg { -q } else { q })
+    }
+
+    /// A fraction of random size: numerator and denominator of up to `bits` bits.
+    fn fraction() -> impl Strategy<Value = SmallExact> {
+        (
+            any::<bool>(),
+            1u32..=128,
+            any::<u128>(),
+            1u32..=128,
+            any::<u128>(),
+        )
+            .prop_map(|(neg, nb, n, db, d)| {
+                let mask = |b: u32, v: u128| if b == 128 { v } else { v & ((1u128 << b) - 1) };
+                SmallExact::new(neg, mask(nb, n), mask(db, d).max(1))
+            })
+    }
+
+    /// Every decided result is GMP's exact rational, and inputs of under 30 bits each
+    /// are always decided (their results need at most 124 bits). 4000 pairs from a
+    /// fixed ChaCha seed (the same pairs on every run).
+    #[test]
+    fn decided_results_are_gmps_and_small_ones_are_always_decided() {
+        use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+        let config = Config {
+            cases: 4000,
+            failure_persistence: None,
+            ..Config::default()
+        };
+        let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[17u8; 32]);
+        let mut runner = TestRunner::new_with_rng(config, rng);
+        runner
+            .run(&(fraction(), fraction()), |(a, b)| {
+                let (ea, eb) = (exact(&a).unwrap(), exact(&b).unwrap());
+                let fits = |x: &SmallExact| {
+                    let (_, n, d) = x.value().unwrap();
+                    n < 1 << 30 && d < 1 << 30
+                };
+                let small = fits(&a) && fits(&b);
+                let ops: [(&str, SmallExact, Option<Rational>); 4] = [
+                    ("+", a + b, Some(ea.clone() + &eb)),
+                    ("-", a - b, Some(ea.clone() - &eb)),
+                    ("*", a * b, Some(ea.clone() * &eb)),
+                    ("/", a / b, (eb != 0).then(|| ea.clone() / &eb)),
+                ];
+                for (op, got, want) in ops {
+                    match (exact(&got), want) {
+                        (Some(g), Some(w)) => prop_assert_eq!(g, w, "{:?} {} {:?}", a, op, b),
+                        (Some(g), None) => {
+                            prop_assert!(false, "{:?} {} {:?} = {} undefined", a, op, b, g)
+                        }
+                        (None, Some(_)) => prop_assert!(!small, "{:?} {} {:?} undecided", a, op, b),
+                        (None, None) => {}
+                    }
+                }
+                // The comparison is the sign of the difference: exact, or undecided with it.
+                match a.cmp_real(&b) {
+                    Some(o) => prop_assert_eq!(o, ea.cmp(&eb)),
+                    None => prop_assert!((a - b).value().is_none() && !small),
+                }
+                let sq = a * a;
+                if let Some(s) = exact(&sq.sqrt()) {
+                    prop_assert_eq!(s, ea.clone().abs());
+                } else {
+                    prop_assert!(exact(&sq).is_none(), "sqrt of {:?}", sq);
+                }
+                Ok(())
+            })
+            .unwrap();
+    }
+}
