@@ -277,6 +277,12 @@ mod tests {
         assert_eq!(cgroup_limit(&files(&root)), Some(want(700_000)));
         // No limit anywhere on the v2 path, no v1 files: none.
         assert_eq!(cgroup_limit(&files(&tree[..3])), None);
+        // A malformed path (no leading slash) is never followed out of /sys/fs/cgroup.
+        let outside = [
+            ("/proc/self/cgroup", "0::x/y\n"),
+            ("/sys/fs/memory.max", "1\n"),
+        ];
+        assert_eq!(cgroup_limit(&files(&outside)), None);
         assert_eq!(cgroup_limit(&files(&[])), None);
     }
 
