@@ -202,7 +202,8 @@ pub fn human_bytes(b: u64) -> String {
     let mut v = b as f64;
     let mut unit = "bytes";
     for u in UNITS {
-        if v < 1000.0 {
+        // Below 999.95 the figure prints as at most 999.9 (one decimal).
+        if v < 999.95 {
             break;
         }
         v /= 1000.0;
@@ -352,6 +353,23 @@ mod tests {
             Some((1 << 62) - 1)
         );
         assert_eq!(parse_cgroup_limit(&(1u64 << 62).to_string()), None);
+    }
+
+    #[test]
+    fn sizes_are_printed_in_the_largest_unit_that_shows_less_than_a_thousand() {
+        assert_eq!(human_bytes(999), "999 bytes");
+        assert_eq!(human_bytes(1000), "1.0 kB (1000 bytes)");
+        // 999.949 kB prints as 999.9 kB; from 999.95 on it would print as 1000.0.
+        assert_eq!(human_bytes(999_949), "999.9 kB (999949 bytes)");
+        assert_eq!(human_bytes(999_950), "1.0 MB (999950 bytes)");
+        assert_eq!(human_bytes(999_999), "1.0 MB (999999 bytes)");
+        assert_eq!(human_bytes(1_000_000), "1.0 MB (1000000 bytes)");
+        assert_eq!(human_bytes(1_234_567), "1.2 MB (1234567 bytes)");
+        // Beyond the last unit the figure grows past a thousand.
+        assert_eq!(
+            human_bytes(u64::MAX),
+            "18446.7 PB (18446744073709551615 bytes)"
+        );
     }
 
     #[test]
