@@ -508,6 +508,35 @@ mod tests {
     }
 
     #[test]
+    fn the_random_rates_are_uniform_and_log_uniform_below_alpha_c() {
+        // Per random p: one x uniform in (0, alpha_c) and one log-uniform down to
+        // 2^-60 alpha_c (module docs), besides the fixed points p/4, alpha_c/2 and four
+        // steps below alpha_c. So of 400 draws about 200 uniform ones lie in the upper
+        // half (the fixed points do not: p/4 <= alpha_c/2 for parallel; alpha_c/2 is
+        // left out with a margin for the rounding of alpha_c), and about 2/3
+        // of the log-uniform ones (60 u > 20) below 2^-20 alpha_c.
+        let f = OpenFormula {
+            rule: OpenRule::Parallel,
+            quantity: OpenQuantity::LowDensityBulk,
+        };
+        let pts = open_inputs::<f64>(&f, 400, 11);
+        let ratio = |&(x, p): &(f64, f64)| x / (p / (1.0 + (1.0 - p).sqrt()));
+        let upper = pts
+            .iter()
+            .map(ratio)
+            .filter(|r| *r > 0.5 + 1e-9 && *r < 1.0 - 1e-12)
+            .count();
+        let tiny = pts
+            .iter()
+            .map(ratio)
+            .filter(|r| *r < 2f64.powi(-20))
+            .count();
+        assert!((150..=250).contains(&upper), "{upper} in the upper half");
+        assert!((220..=320).contains(&tiny), "{tiny} below 2^-20 alpha_c");
+        assert!(pts.iter().all(|&(x, p)| f.defined_at(x, p)));
+    }
+
+    #[test]
     fn a_measurement_reports_the_largest_error_its_input_and_the_rms() {
         let f = OpenFormula {
             rule: OpenRule::Parallel,
