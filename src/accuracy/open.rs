@@ -542,22 +542,34 @@ mod tests {
             rule: OpenRule::Parallel,
             quantity: OpenQuantity::CriticalRate,
         };
-        // The naive form's error grows as p -> 0 (cancellation in 1 - sqrt(1 - p)).
-        let points = [(0.0, 0.5), (0.0, 2f64.powi(-30)), (0.0, 2f64.powi(-10))];
+        // The naive form's error grows as p -> 0 (cancellation in 1 - sqrt(1 - p)). At
+        // p = 3/4 and 1, alpha_c = 1/2 and 1 are exact: error 0 for every form, a tie
+        // that leaves the first of them as the worst input of the exact forms.
+        let points = [
+            (0.0, 0.75),
+            (0.0, 0.5),
+            (0.0, 2f64.powi(-30)),
+            (0.0, 1.0),
+            (0.0, 2f64.powi(-10)),
+        ];
         let errors: Vec<[f64; 3]> = points
             .iter()
             .map(|&(x, p)| f.judge(x, p).unwrap().0.errors)
             .collect();
+        assert_eq!((errors[0], errors[3]), ([0.0; 3], [0.0; 3]));
         let m = measure_open::<f64>(&f, &points).unwrap();
-        assert_eq!((m.samples, m.ty), (3, crate::accuracy::FloatType::F64));
+        assert_eq!((m.samples, m.ty), (5, crate::accuracy::FloatType::F64));
         for k in 0..3 {
             let max = errors.iter().map(|e| e[k]).fold(0.0, f64::max);
             let at = errors.iter().position(|e| e[k] == max).unwrap();
             assert_eq!((m.max_ulp[k], m.worst[k]), (max, points[at]), "form {k}");
-            let rms = (errors.iter().map(|e| e[k] * e[k]).sum::<f64>() / 3.0).sqrt();
+            let rms = (errors.iter().map(|e| e[k] * e[k]).sum::<f64>() / 5.0).sqrt();
             assert_eq!(m.rms_ulp[k], rms, "form {k}");
         }
         assert_eq!(m.worst[0], (0.0, 2f64.powi(-30)));
+        // Where every error ties (both exact points), the first input is the worst.
+        let exact = measure_open::<f64>(&f, &[points[0], points[3]]).unwrap();
+        assert_eq!((exact.max_ulp, exact.worst), ([0.0; 3], [points[0]; 3]));
         let none = measure_open::<f64>(&f, &[]).unwrap();
         assert_eq!(
             (none.samples, none.max_ulp, none.rms_ulp),
@@ -576,7 +588,7 @@ mod tests {
             ty,
             samples: 12,
             max_ulp: max,
-            rms_ulp: [0.25, 0.0005, 0.0],
+            rms_ulp: [0.25, 0.0005, 0.001],
             worst: [(0.0, 0.5), (0.0, 0.25), (0.0, 0.125)],
         };
         let text = open_markdown(
@@ -591,8 +603,8 @@ mod tests {
             text.contains("--samples 20000 --seed 7 --format md"),
             "{text}"
         );
-        let row64 = "| `open/random-sequential/current_mc` | 12 | Max = 3 ulp (RMS = 0.25 ulp) | Max = 0.5 ulp (RMS = 5.0e-4 ulp) | Max = 0 ulp (RMS = 0 ulp) | (0e0, 1.25e-1) |";
-        let row32 = "| `open/random-sequential/current_mc` | 12 | Max = 1.0e9 ulp (RMS = 0.25 ulp) | Max = 2.0e-4 ulp (RMS = 5.0e-4 ulp) | Max = 0 ulp (RMS = 0 ulp) | (0e0, 1.25e-1) |";
+        let row64 = "| `open/random-sequential/current_mc` | 12 | Max = 3 ulp (RMS = 0.25 ulp) | Max = 0.5 ulp (RMS = 5.0e-4 ulp) | Max = 0 ulp (RMS = 0.001 ulp) | (0e0, 1.25e-1) |";
+        let row32 = "| `open/random-sequential/current_mc` | 12 | Max = 1.0e9 ulp (RMS = 0.25 ulp) | Max = 2.0e-4 ulp (RMS = 5.0e-4 ulp) | Max = 0 ulp (RMS = 0.001 ulp) | (0e0, 1.25e-1) |";
         let (a, b) = (text.find(row64), text.find(row32));
         assert!(a.is_some() && b.is_some(), "{text}");
         assert!(text.find("## f64") < a && a < text.find("## f32") && text.find("## f32") < b);
