@@ -450,6 +450,13 @@ mod tests {
     }
 
     #[test]
+    fn values_are_the_same_when_equal_with_either_zero() {
+        assert!(same_value(0.0, -0.0) && same_value(-0.0, 0.0) && same_value(0.5, 0.5));
+        assert!(!same_value(0.0, 0.5) && !same_value(0.5, 0.0) && !same_value(-0.0, 1.0));
+        assert!(!same_value(0.5, 0.5f64.next_up()));
+    }
+
+    #[test]
     fn a_wrong_value_is_counted_with_its_example_and_a_tie_goes_to_the_reference() {
         let mut a = RoundingAudit::empty("t".into(), FloatType::F64);
         let up = 1.0f64.next_up();
