@@ -70,15 +70,16 @@ impl SmallExact {
         }
         let bits = x.abs().to_bits();
         let (biased, frac) = ((bits >> 52) as i64, bits & ((1u64 << 52) - 1));
-        let (mut m, mut e) = if biased == 0 {
-            (frac, -1074i64)
-        } else {
-            (frac | (1u64 << 52), biased - 1075)
-        };
+        if biased == 0 {
+            // A subnormal is below 2^-1022: its denominator needs more than 128 bits.
+            return SmallExact(None);
+        }
+        // The implicit bit added to the 52 stored ones (no carry).
+        let (mut m, mut e) = (frac + (1u64 << 52), biased - 1075);
         let tz = m.trailing_zeros();
         m >>= tz;
         e += i64::from(tz);
-        let neg = x < 0.0;
+        let neg = x.is_sign_negative();
         if e >= 0 {
             match (e < 128)
                 .then(|| u128::from(m).checked_mul(1u128 << e))
