@@ -523,6 +523,42 @@ mod tests {
     }
 
     #[test]
+    fn the_open_audit_skips_rates_outside_the_low_density_phase() {
+        // Parallel at p = 3/4: alpha_c = 1/2. The rates 1/8 and 1/4 are audited, 1/2 and
+        // 3/4 (not low density) and p = 0 (out of range) are not.
+        let f = OpenFormula {
+            rule: crate::models::open_law::OpenRule::Parallel,
+            quantity: super::super::open::OpenQuantity::LowDensityCurrent,
+        };
+        let a = audit_open_points::<f64>(
+            &f,
+            &[
+                (0.125, 0.75),
+                (0.5, 0.75),
+                (0.25, 0.75),
+                (0.75, 0.75),
+                (0.25, 0.0),
+            ],
+        );
+        assert_eq!((a.samples, a.misrounded), (2, 0));
+        assert_eq!(a.name, "open/parallel/current_ld");
+    }
+
+    #[test]
+    fn the_full_audit_covers_every_formula_in_both_types() {
+        let all = audit_all(1, 3, 2);
+        let want = 2 * (Formula::all().len() + OpenFormula::all().len());
+        assert_eq!(all.len(), want);
+        assert_eq!((all[0].ty, all[1].ty), (FloatType::F64, FloatType::F32));
+        assert_eq!(all[0].name, Formula::all()[0].name());
+        assert_eq!(
+            all[want - 1].name,
+            OpenFormula::all().last().unwrap().name()
+        );
+        assert!(all.iter().all(|a| a.samples > 0 && a.misrounded == 0));
+    }
+
+    #[test]
     fn the_report_says_all_correct_only_when_no_value_is_misrounded() {
         let mut good = RoundingAudit::empty("parallel/flow".into(), FloatType::F64);
         good.samples = 7;

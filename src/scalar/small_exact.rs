@@ -130,9 +130,10 @@ fn mul(a: SmallExact, b: &SmallExact) -> SmallExact {
 }
 
 fn div(a: SmallExact, b: &SmallExact) -> SmallExact {
+    // a / (n / d) = a (d / n); for n = 0 that product's denominator is 0: undecided.
     match b.0 {
-        Some((sb, nb, db)) if nb != 0 => mul(a, &SmallExact(Some((sb, db, nb)))),
-        _ => SmallExact(None),
+        Some((sb, nb, db)) => mul(a, &SmallExact(Some((sb, db, nb)))),
+        None => SmallExact(None),
     }
 }
 
@@ -166,7 +167,7 @@ impl Neg for SmallExact {
 
 impl Real for SmallExact {
     fn int(&self, n: i32) -> Self {
-        SmallExact::new(n < 0, u128::from(n.unsigned_abs()), 1)
+        SmallExact::new(n.is_negative(), u128::from(n.unsigned_abs()), 1)
     }
     fn f64_like(&self, x: f64) -> Self {
         SmallExact::from_f64(x)
@@ -342,7 +343,7 @@ mod edge_tests {
 }
 
 #[cfg(all(test, feature = "mpfr"))]
-mod against_gmp {
+mod gmp_tests {
     use super::*;
     use proptest::prelude::*;
     use rug::{Integer, Rational};
