@@ -641,6 +641,25 @@ mod tests {
     }
 
     #[test]
+    fn the_root_of_an_exact_square_is_its_root_within_the_roots_rounding() {
+        // sqrt(4) = 2 and sqrt(2.25) = 1.5 are exact: the ball's midpoint is the root and
+        // its radius at most the rounding bound eta |Z| (with the radius's slack).
+        fn check<M: Mid>(lead: impl Fn(&Ball<M>) -> f64) {
+            for (x, root) in [(4.0, 2.0), (2.25, 1.5)] {
+                let s = Ball::<M>::exact(x).sqrt();
+                assert_eq!(lead(&s), root);
+                assert!(
+                    s.rad() <= M::ETA * root * (1.0 + 2f64.powi(-45)),
+                    "{:e}",
+                    s.rad()
+                );
+            }
+        }
+        check::<f64>(|b| b.mid());
+        check::<Dd>(|b| b.mid().hi + b.mid().lo);
+    }
+
+    #[test]
     fn the_root_of_an_inexact_zero_is_zero_within_the_root_of_its_radius() {
         // (0.5 + 0) - 0.5 has midpoint 0 and a radius r (about 1e-32): the true radicand
         // is in [0, r], so the root is in [0, sqrt(r)], and the ball says so with the
