@@ -224,7 +224,11 @@ mod tests {
             .to_string()
             .contains("mpfr"));
         assert!((1i64, 0i64).to_exact("p").is_err() && (-1i64, 2i64).to_exact("p").is_err());
-        assert!(f64::NAN.to_exact("p").is_err() && (-0.5f64).to_exact("p").is_err());
+        assert!(f64::NAN.to_exact("p").is_err());
+        // A negative double is refused as negative (not as too big); zero is exact.
+        let e = (-0.5f64).to_exact("p").unwrap_err().to_string();
+        assert!(e.contains("negative") && e.contains("-0.5"), "{e}");
+        assert_eq!(0.0f64.to_exact("p").unwrap(), q(0, 1));
         assert!(1e-300f64
             .to_exact("p")
             .unwrap_err()
