@@ -641,6 +641,26 @@ mod tests {
     }
 
     #[test]
+    fn double_double_midpoints_negate_and_compare_by_both_parts() {
+        let tiny = 2f64.powi(-60);
+        let x = Dd { hi: 1.0, lo: tiny };
+        let n = Mid::neg(x);
+        assert_eq!((n.hi, n.lo), (-1.0, -tiny));
+        let below = Dd { hi: 1.0, lo: -tiny };
+        assert_eq!(x.cmp_mid(below), Some(Ordering::Greater));
+        assert_eq!(below.cmp_mid(x), Some(Ordering::Less));
+        assert_eq!(x.cmp_mid(x), Some(Ordering::Equal));
+        assert_eq!(x.cmp_mid(Dd { hi: 2.0, lo: -tiny }), Some(Ordering::Less));
+        assert_eq!(
+            x.cmp_mid(Dd {
+                hi: f64::NAN,
+                lo: 0.0
+            }),
+            None
+        );
+    }
+
+    #[test]
     fn the_root_of_an_exact_square_is_its_root_within_the_roots_rounding() {
         // sqrt(4) = 2 and sqrt(2.25) = 1.5 are exact: the ball's midpoint is the root and
         // its radius at most the rounding bound eta |Z| (with the radius's slack).
