@@ -1056,7 +1056,8 @@ mod pure_tests {
     /// `h^2 (T - 15/8)` (`sigma^2 = 1/4 + (1/2) lambda / (1 - lambda) = 1`, the offset
     /// `(1/2) lambda / (1 - lambda)^2 = 15/8`). `z1 = h (-15/8, 15/8)` (antisymmetric, the
     /// eigenvector of `lambda`), so the spread of `P^j z1` is `(15/4) h lambda^j`.
-    pub(super) fn flip_chain<T: Real>(flip: T, stay: T, h: T, zero: T) -> Vec<RewardRow<T>> {
+    pub(super) fn flip_chain<T: Real>(flip: T, h: T) -> Vec<RewardRow<T>> {
+        let (zero, stay) = (flip.zero_like(), flip.one_like() - &flip);
         vec![
             vec![
                 (0, zero.clone(), stay.clone()),
@@ -1073,7 +1074,7 @@ mod pure_tests {
         // carries a rounding-sized constant part pi z1, which every product keeps while
         // the part along lambda decays below half its ulp: the iterate becomes exactly
         // constant, no later than the spread test would stop it.
-        let rows = flip_chain(0.2, 0.8, 100.0, 0.0);
+        let rows = flip_chain(0.2, 100.0);
         let t = 1_000_000u64;
         let af = additive_functional(&rows, &[0.5, 0.5], t).unwrap();
         assert!(
@@ -1316,7 +1317,7 @@ mod tests {
         // pure_tests::flip_chain in exact arithmetic, h = 100. At T = 100 no test of the
         // spread stops the products (the one at j = 64 sees (3/5)^64, about 6e-15), so
         // Var S_T is the exact sum of the covariances (its docs).
-        let rows = super::pure_tests::flip_chain(q(1, 5), q(4, 5), q(100, 1), q(0, 1));
+        let rows = super::pure_tests::flip_chain(q(1, 5), q(100, 1));
         let pi = [q(1, 2), q(1, 2)];
         let lambda = r(3, 5);
         let t = 100u64;

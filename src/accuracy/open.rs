@@ -448,8 +448,9 @@ mod tests {
     #[test]
     fn the_naive_forms_are_the_stable_ones_rewritten_and_shipped_rounds_them() {
         // In exact arithmetic the naive forms equal the rooms' stable ones (the module
-        // docs: only their rounding differs), and the shipped f64 is the stable exact
-        // value rounded to nearest (every input here is an exact f64).
+        // docs: only their rounding differs), and where the inputs are exact f64 and f32
+        // values the shipped ones are the stable exact value rounded to nearest, each
+        // type straight from the exact value (53 and 24 bits, no double rounding).
         for f in OpenFormula::all() {
             for ((xn, xd), (pn, pd)) in POINTS {
                 let (x, p) = (q(xn, xd), q(pn, pd));
@@ -464,17 +465,16 @@ mod tests {
                     Some(exact),
                     "{name} at {xn}/{xd}, {pn}/{pd}"
                 );
-                let nearest = Float::with_val(53, exact).to_f64();
                 let (xf, pf) = (xn as f64 / xd as f64, pn as f64 / pd as f64);
-                if xd == 9 {
-                    continue; // 1/9 and 8/9 are not f64s
+                let is_exact =
+                    |v: f64, e: &Exact| Rational::from_f64(v).as_ref() == e.as_rational();
+                if !(is_exact(xf, &x) && is_exact(pf, &p)) {
+                    continue; // 1/9 and 8/9: no f64 input is the exact point
                 }
+                let nearest = Float::with_val(53, exact).to_f64();
+                let nearest32 = Float::with_val(24, exact).to_f32();
                 assert_eq!(f.shipped(xf, pf), Some(nearest), "{name}");
-                assert_eq!(
-                    f.shipped(xf as f32, pf as f32),
-                    Some(nearest as f32),
-                    "{name}"
-                );
+                assert_eq!(f.shipped(xf as f32, pf as f32), Some(nearest32), "{name}");
             }
         }
     }
