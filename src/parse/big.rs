@@ -319,11 +319,9 @@ mod tests {
         refused("12345678901", "11 significant digits, more than 10");
         assert_eq!(ok("1e10").unwrap(), 10_000_000_000u64);
         refused("1e11", "exponent beyond +-10");
-        assert_eq!(ok("1e-10").unwrap(), Rational::from((1, 10_000_000_000u64)));
-        assert_eq!(
-            ok("0.1e-9").unwrap(),
-            Rational::from((1, 10_000_000_000u64))
-        );
+        let ten_to_minus_10 = Rational::from((1, 10_000_000_000u64));
+        assert_eq!(ok("1e-10").unwrap(), ten_to_minus_10);
+        assert_eq!(ok("0.1e-9").unwrap(), ten_to_minus_10);
         refused(
             "0.1e-10",
             "exponent -11 after moving the decimal point, beyond +-10",
@@ -336,10 +334,7 @@ mod tests {
             "105 digits typed, more than 104",
         );
         // 10^10 has 34 bits and passes; 2 10^10 has 35.
-        assert_eq!(
-            ok("1/1e10").unwrap(),
-            Rational::from((1, 10_000_000_000u64))
-        );
+        assert_eq!(ok("1/1e10").unwrap(), ten_to_minus_10);
         refused(
             "2e10",
             "its numerator in lowest terms has more than 10 digits",

@@ -130,10 +130,9 @@ fn mul(a: SmallExact, b: &SmallExact) -> SmallExact {
 }
 
 fn div(a: SmallExact, b: &SmallExact) -> SmallExact {
-    // a / (n / d) = a (d / n); for n = 0 that product's denominator is 0: undecided.
     match b.0 {
-        Some((sb, nb, db)) => mul(a, &SmallExact(Some((sb, db, nb)))),
-        None => SmallExact(None),
+        Some((sb, nb, db)) if nb != 0 => mul(a, &SmallExact(Some((sb, db, nb)))),
+        _ => SmallExact(None),
     }
 }
 
