@@ -698,6 +698,37 @@ mod tests {
     }
 
     #[test]
+    fn a_quotient_by_a_divisor_near_zero_contains_the_quotient_at_its_edge() {
+        // 1 / Y for Y = 1 +- r (both midpoint types): the divisor ball holds 1 - r, so the
+        // quotient must hold 1 / (1 - r), up to 2^48 at r = 1 - 2^-48 (the bound
+        // (rx + |Z| ry) / (|Y| - ry) is tight there: its denominator is 2^-48). A divisor
+        // within the f64 evaluation's margin of 0 (r = 1 - 2^-52) or touching it (r = 1)
+        // may be 0, and the quotient is undecided. Every value here is exact in f64.
+        fn check<M: Mid>() {
+            let p2 = |k: i32| 2f64.powi(k);
+            for r in [0.5, 1.0 - p2(-40), 1.0 - p2(-48)] {
+                for sign in [1.0, -1.0] {
+                    let y = Ball::<M>::with_radius(M::of(sign), r);
+                    let q = Ball::<M>::exact(1.0) / y;
+                    assert_eq!(q.mid().lead(), sign, "r = {r:e}");
+                    for edge in [1.0 / (1.0 - r), 1.0 / (1.0 + r)] {
+                        assert!(
+                            (sign * edge - q.mid().lead()).abs() <= q.rad(),
+                            "1 / ({sign} +- {r:e}) = {q:?} excludes {edge:e}"
+                        );
+                    }
+                }
+            }
+            for r in [1.0 - p2(-52), 1.0, 2.0] {
+                let q = Ball::<M>::exact(1.0) / Ball::<M>::with_radius(M::of(1.0), r);
+                assert!(!q.rad().is_finite(), "1 / (1 +- {r:e}) = {q:?}");
+            }
+        }
+        check::<f64>();
+        check::<Dd>();
+    }
+
+    #[test]
     fn the_approximation_of_a_ball_is_its_leading_f64() {
         // Real::to_f64_approx: the midpoint's leading double (display and grids).
         let third = Ball::<Dd>::exact(1.0) / Ball::exact(3.0);
