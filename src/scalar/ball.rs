@@ -729,6 +729,42 @@ mod tests {
     }
 
     #[test]
+    fn a_sum_holds_the_sums_of_the_extreme_members() {
+        // x + y over |x - X| <= rx, |y - Y| <= ry reaches X + Y +- (rx + ry): the sum's
+        // radius is at least rx + ry (plus its own rounding), whichever operand carries
+        // which radius, for sums and differences, in both midpoint types.
+        fn check<M: Mid>() {
+            let third = Ball::<M>::exact(1.0) / Ball::exact(3.0);
+            let wide = Ball::<M>::with_radius(M::of(1.0), 0.25);
+            for (a, b) in [(third, wide), (wide, third)] {
+                for s in [a + b, a - b] {
+                    assert!(s.rad() >= a.rad() + b.rad(), "{a:?} +- {b:?} = {s:?}");
+                    assert!(s.rad() < 1.01 * (a.rad() + b.rad()), "{s:?}");
+                }
+            }
+        }
+        check::<f64>();
+        check::<Dd>();
+    }
+
+    #[test]
+    fn a_product_with_an_exact_zero_is_the_exact_zero() {
+        // 0 y = 0 for every y in the other ball: the exact zero whatever that ball's
+        // radius (so the sign is decided, Ordering::Equal, as a flow at rho = 0 needs),
+        // in either operand.
+        fn check<M: Mid>() {
+            let zero = Ball::<M>::exact(0.0);
+            let wide = Ball::<M>::with_radius(M::of(0.75), 0.25);
+            for p in [zero * wide, wide * zero] {
+                assert_eq!((p.mid().lead(), p.rad()), (0.0, 0.0), "{p:?}");
+                assert_eq!(p.sign(), Some(Ordering::Equal));
+            }
+        }
+        check::<f64>();
+        check::<Dd>();
+    }
+
+    #[test]
     fn the_approximation_of_a_ball_is_its_leading_f64() {
         // Real::to_f64_approx: the midpoint's leading double (display and grids).
         let third = Ball::<Dd>::exact(1.0) / Ball::exact(3.0);
