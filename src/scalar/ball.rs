@@ -748,6 +748,44 @@ mod tests {
     }
 
     #[test]
+    fn a_product_holds_the_products_of_the_extreme_members() {
+        // (1 +- 1/2)(1 +- 1/4) reaches 1.5 * 1.25 = 1.875: the radius is at least
+        // |X| ry + |Y| rx + rx ry = 7/8 (the last term is what the outer members add), in
+        // both midpoint types and either order.
+        fn check<M: Mid>() {
+            let a = Ball::<M>::with_radius(M::of(1.0), 0.5);
+            let b = Ball::<M>::with_radius(M::of(1.0), 0.25);
+            for p in [a * b, b * a] {
+                assert_eq!(p.mid().lead(), 1.0);
+                assert!(p.rad() >= 0.875 && p.rad() < 0.876, "{p:?}");
+            }
+        }
+        check::<f64>();
+        check::<Dd>();
+    }
+
+    #[test]
+    #[cfg(feature = "mpfr")]
+    fn a_rounding_tie_at_the_bottom_of_the_f64_range_stays_inside_the_product() {
+        // 5 (2^-482) times 1801439850948199 (2^-531) is (2^53 + 3) 2^-1013 exactly, half-way
+        // between two doubles near 2^-960 (the f64 midpoint's lowest binade): the
+        // rounding error is the whole half ulp, 2^-1013, which the relative term u |Z|
+        // SLACK exceeds by only about 2^-1059; the absolute floor 2^-1022 keeps the margin
+        // proved. The exact product (rug) lies in the ball.
+        use rug::Rational;
+        let (x, y) = (
+            5.0 * 2f64.powi(-482),
+            1_801_439_850_948_199.0 * 2f64.powi(-531),
+        );
+        assert_eq!(5 * 1_801_439_850_948_199u64, (1 << 53) + 3);
+        let p = Ball::<f64>::exact(x) * Ball::exact(y);
+        let exact = Rational::from_f64(x).unwrap() * Rational::from_f64(y).unwrap();
+        let err = (exact - Rational::from_f64(p.mid()).unwrap()).abs();
+        assert_eq!(err, Rational::from_f64(2f64.powi(-1013)).unwrap());
+        assert!(err <= Rational::from_f64(p.rad()).unwrap(), "{p:?}");
+    }
+
+    #[test]
     fn a_product_with_an_exact_zero_is_the_exact_zero() {
         // 0 y = 0 for every y in the other ball: the exact zero whatever that ball's
         // radius (so the sign is decided, Ordering::Equal, as a flow at rho = 0 needs),

@@ -97,7 +97,9 @@ impl Enclosure {
     /// doubles (round to nearest, then one step outward).
     pub fn from_u128(n: u128) -> Enclosure {
         let f = n as f64;
-        if f.is_finite() && f as u128 == n && f < 3.4e38 {
+        // `u128::MAX as f64` is 2^128, which `as u128` saturates back to u128::MAX: every
+        // double below 2^128 is an integer that converts back exactly.
+        if f < u128::MAX as f64 && f as u128 == n {
             Enclosure { lo: f, hi: f }
         } else {
             Enclosure {
@@ -632,6 +634,44 @@ mod tests {
             Enclosure::point(3.0).scale2(-1000).scale2(1000),
             Enclosure::point(3.0)
         );
+    }
+
+    #[test]
+    fn integers_are_exact_when_representable_and_enclosed_up_to_u128_max() {
+        // The largest double below 2^128 is an integer, so exact; u128::MAX = 2^128 - 1 is
+        // not a double (it rounds to 2^128): its enclosure steps below 2^128.
+        let below = 2f64.powi(128).next_down();
+        assert_eq!(Enclosure::from_u128(below as u128), Enclosure::point(below));
+        let max = Enclosure::from_u128(u128::MAX);
+        assert!(
+            max.lo() < 2f64.powi(128) && max.hi() >= 2f64.powi(128),
+            "{max}"
+        );
+        assert_eq!(
+            Enclosure::from_u64(u64::MAX).lo(),
+            2f64.powi(64).next_down()
+        );
+        assert_eq!(Enclosure::from_u64(7), Enclosure::point(7.0));
+    }
+
+    #[test]
+    fn sums_step_outward_unless_an_end_is_an_exact_zero() {
+        // 2^53 + 3 rounds up to 2^53 + 4 and 2^53 + 1 down to 2^53 (ties to even): the
+        // lower end must step below the first, the upper above the second.
+        let p53 = Enclosure::from_u128(1 << 53);
+        for (k, exact) in [(3u128, (1u128 << 53) + 3), (1, (1 << 53) + 1)] {
+            let s = p53.add(&Enclosure::from_u128(k));
+            assert!(
+                s.lo() as u128 <= exact && exact <= s.hi() as u128,
+                "2^53 + {k}: {s}"
+            );
+        }
+        // Adding the exact zero (the start of every sum of weights) widens nothing.
+        let third = Enclosure::ratio(1, 3);
+        let zero = Enclosure::from_u64(0);
+        assert_eq!(zero.add(&third), third);
+        assert_eq!(third.add(&zero), third);
+        assert_eq!(zero.add(&zero), zero);
     }
 
     #[cfg(feature = "mpfr")]
