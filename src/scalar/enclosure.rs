@@ -213,12 +213,13 @@ impl Enclosure {
         self.hi == 0.0
     }
 
-    /// The midpoint (a nearby value for display and for the f64 a statistic uses).
+    /// The midpoint (a nearby value for display and for the f64 a statistic uses),
+    /// inside `[lo, hi]` (halving a subnormal end rounds, so the sum is clamped).
     pub fn mid(&self) -> f64 {
         if self.hi.is_infinite() {
             return f64::INFINITY;
         }
-        self.lo / 2.0 + self.hi / 2.0
+        (self.lo / 2.0 + self.hi / 2.0).clamp(self.lo, self.hi)
     }
 
     /// `hi / lo - 1`, the relative width (0 for a point, `+inf` when `lo = 0 < hi`).
@@ -672,6 +673,248 @@ mod tests {
         assert_eq!(zero.add(&third), third);
         assert_eq!(third.add(&zero), third);
         assert_eq!(zero.add(&zero), zero);
+    }
+
+    /// Random enclosures over the whole range (seeded rand_pcg): ends from exact zeros
+    /// and ones, small integers, powers of two, subnormals, `f64::MAX` and log-uniform
+    /// doubles; the upper end equal, one double above, a little or far above, or `+inf`.
+    #[cfg(feature = "mpfr")]
+    fn random_enclosure(rng: &mut rand_pcg::Pcg64) -> Enclosure {
+        use rand::Rng;
+        let pick = |rng: &mut rand_pcg::Pcg64| -> f64 {
+            let u = rng.next_u64();
+            match u % 8 {
+                0 => 0.0,
+                1 => 1.0,
+                2 => ((u >> 8) % 1000) as f64,
+                3 => 2f64.powi(((u >> 8) % 2000) as i32 - 1000),
+                4 => f64::from_bits((u >> 8) % (1 << 52)),
+                5 => f64::MAX,
+                _ => {
+                    let x = f64::from_bits(u >> 2);
+                    if x.is_finite() {
+                        x
+                    } else {
+                        0.5
+                    }
+                }
+            }
+        };
+        let lo = pick(rng);
+        let hi = match rng.next_u64() % 5 {
+            0 => lo,
+            1 => lo.next_up(),
+            2 => lo * (1.0 + 2f64.powi(-40)),
+            3 => lo.max(pick(rng)),
+            _ => f64::INFINITY,
+        };
+        Enclosure::from_range(lo, hi.max(lo))
+    }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn each_operation_encloses_the_exact_result_within_one_double_outward() {
+        // Against rug's exact rationals of the ends: every result holds the exact
+        // lo op lo ... hi op hi (the ends of a quotient crossed), and each end is the
+        // nearest double of its exact value or the one next outward (the module docs'
+        // one step per operation); exact where the docs promise it (an exact zero or one
+        // operand, an infinite divisor, an end of 0). 20000 draws per operation.
+        use rand::SeedableRng;
+        use rug::Rational;
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(29);
+        let q = |x: f64| Rational::from_f64(x).unwrap();
+        let nearest = super::super::nearest_f64;
+        // The lower end: at most the exact value, at least one double below its nearest.
+        let lower_ok = |got: f64, exact: &Rational| {
+            let near = nearest(&exact);
+            got.is_finite() && q(got) <= *exact && got >= down(near)
+        };
+        // The upper end: at least the exact value (or +inf for an infinite one), at most
+        // one double above its nearest.
+        let upper_ok = |got: f64, exact: Option<&Rational>| match exact {
+            None => got == f64::INFINITY,
+            Some(e) => {
+                let near = nearest(e);
+                (got == f64::INFINITY || q(got) >= *e) && got <= up(near)
+            }
+        };
+        let fin = |x: f64| x.is_finite().then(|| q(x));
+        for _ in 0..20_000 {
+            let (x, y) = (random_enclosure(&mut rng), random_enclosure(&mut rng));
+            let s = x.add(&y);
+            let lo = q(x.lo()) + q(y.lo());
+            assert!(lower_ok(s.lo(), &lo), "{x} + {y} = {s}");
+            let hi = fin(x.hi()).zip(fin(y.hi())).map(|(a, b)| a + b);
+            assert!(upper_ok(s.hi(), hi.as_ref()), "{x} + {y} = {s}");
+            let p = x.mul(&y);
+            let lo = q(x.lo()) * q(y.lo());
+            assert!(lower_ok(p.lo(), &lo), "{x} * {y} = {p}");
+            let hi = match (fin(x.hi()), fin(y.hi())) {
+                (Some(a), Some(b)) => Some(a * b),
+                (None, Some(b)) | (Some(b), None) if b == 0 => Some(Rational::new()),
+                _ => None,
+            };
+            assert!(upper_ok(p.hi(), hi.as_ref()), "{x} * {y} = {p}");
+            if y.hi() == 0.0 {
+                continue; // a divisor of exactly 0 is a caller's bug (`over`: y > 0)
+            }
+            let d = x.div(&y);
+            let lo = fin(y.hi()).map_or(Rational::new(), |b| {
+                if b == 0 {
+                    Rational::new()
+                } else {
+                    q(x.lo()) / b
+                }
+            });
+            assert!(lower_ok(d.lo(), &lo), "{x} / {y} = {d}");
+            let hi = match (fin(x.hi()), y.lo()) {
+                (Some(a), _) if a == 0 => Some(Rational::new()),
+                (_, b) if b == 0.0 => None,
+                (Some(a), b) => Some(a / q(b)),
+                (None, _) => None,
+            };
+            assert!(upper_ok(d.hi(), hi.as_ref()), "{x} / {y} = {d}");
+            // The exact shortcuts: an exact 0 or 1 operand changes nothing else.
+            for (z, one) in [(Enclosure::point(0.0), Enclosure::point(1.0))] {
+                assert_eq!(z.add(&x), x);
+                assert_eq!(x.add(&z), x);
+                assert_eq!(one.mul(&x), x);
+                assert_eq!(x.mul(&one), x);
+                assert_eq!(x.div(&one), x);
+                if x.hi().is_finite() {
+                    assert_eq!(z.mul(&x), z);
+                    assert_eq!(x.mul(&z), z);
+                }
+                if y.lo() > 0.0 {
+                    assert_eq!(z.div(&y), z);
+                }
+            }
+        }
+    }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn scaling_powers_widths_and_midpoints_enclose_their_exact_values() {
+        // scale2 against the exact x 2^k (exact while both ends stay normal), pow against
+        // the exact lo^k, hi^k (repeated squaring: within 2k + 2 roundings), the
+        // relative width at or above the exact hi/lo - 1 by a few roundings, the midpoint
+        // inside, and the geometric tail at or above c hi r / (1 - r).
+        use rand::{Rng, SeedableRng};
+        use rug::Rational;
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(31);
+        let q = |x: f64| Rational::from_f64(x).unwrap();
+        let nearest = super::super::nearest_f64;
+        for _ in 0..5_000 {
+            let x = random_enclosure(&mut rng);
+            let k = (rng.next_u64() % 4001) as i64 - 2000;
+            let s = x.scale2(k);
+            let pow2 = |k: i64| {
+                if k >= 0 {
+                    Rational::from(rug::Integer::from(1) << k as u32)
+                } else {
+                    Rational::from((1, rug::Integer::from(1) << (-k) as u32))
+                }
+            };
+            let lo = q(x.lo()) * pow2(k);
+            assert!(
+                q(s.lo()) <= lo && s.lo() >= down(nearest(&lo)),
+                "{x} 2^{k} = {s}"
+            );
+            if x.hi().is_finite() {
+                let hi = q(x.hi()) * pow2(k);
+                assert!(
+                    s.hi() == f64::INFINITY || q(s.hi()) >= hi,
+                    "{x} 2^{k} = {s}"
+                );
+                assert!(s.hi() <= up(nearest(&hi)), "{x} 2^{k} = {s}");
+            } else {
+                assert_eq!(s.hi(), f64::INFINITY);
+            }
+            // Exact where an end and its image are both normal (the path between them
+            // is too), or the end is 0 or +inf.
+            for (end, image) in [(x.lo(), s.lo()), (x.hi(), s.hi())] {
+                if end == 0.0 || end.is_infinite() {
+                    assert_eq!(image, end, "{x} 2^{k}");
+                } else if end.is_normal() {
+                    let exact = q(end) * pow2(k);
+                    if exact >= q(f64::MIN_POSITIVE) && exact <= q(f64::MAX) {
+                        assert_eq!(q(image), exact, "{x} 2^{k}");
+                    }
+                }
+            }
+            let m = x.mid();
+            assert!(
+                x.contains(m) || (x.hi().is_infinite() && m == f64::INFINITY),
+                "{x}: {m}"
+            );
+            let w = x.relative_width();
+            if x.lo() == x.hi() {
+                assert_eq!(w, 0.0);
+            } else if x.lo() == 0.0 || x.hi().is_infinite() {
+                assert_eq!(w, f64::INFINITY, "{x}");
+            } else {
+                let exact = q(x.hi()) / q(x.lo()) - 1u32;
+                assert!(w == f64::INFINITY || q(w) >= exact, "{x}: {w}");
+                // hi / lo is rounded up once (relative 2^-52 of a value >= 1), then the
+                // difference from 1 once more: at most 3 ulps of 1 + w above.
+                if x.hi() / x.lo() < 1e300 {
+                    let slack = 3.0 * 2f64.powi(-52) * (1.0 + nearest(&exact));
+                    assert!(
+                        w <= nearest(&exact) * (1.0 + 2f64.powi(-51)) + slack,
+                        "{x}: {w}"
+                    );
+                }
+            }
+        }
+        for _ in 0..2_000 {
+            let x = random_enclosure(&mut rng);
+            let k = (rng.next_u64() % 40) as u32;
+            let p = Weight::pow(&x, k);
+            let lo = Rational::from(q(x.lo()).pow(k));
+            assert!(q(p.lo()) <= lo, "{x}^{k} = {p}");
+            // Each squaring doubles the relative error it is given: about k outward
+            // steps in all, each at most 2^-52 relative (normal results).
+            let rounds = 2.0 * f64::from(k) + 2.0;
+            let near = nearest(&lo);
+            if near.is_normal() && near < 1e300 {
+                assert!(
+                    p.lo() >= near * (1.0 - rounds * 2f64.powi(-52)),
+                    "{x}^{k} = {p}"
+                );
+            }
+            if x.hi().is_finite() {
+                let hi = Rational::from(q(x.hi()).pow(k));
+                assert!(p.hi() == f64::INFINITY || q(p.hi()) >= hi, "{x}^{k} = {p}");
+                let near = nearest(&hi);
+                if near.is_normal() && near < 1e300 {
+                    assert!(
+                        p.hi() <= near * (1.0 + rounds * 2f64.powi(-52)),
+                        "{x}^{k} = {p}"
+                    );
+                }
+            }
+        }
+        assert_eq!(
+            Weight::pow(&Enclosure::point(3.0), 0),
+            Enclosure::point(1.0)
+        );
+        // The geometric tail c t r / (1 - r) at t = hi, r = r_hi, from above and within
+        // four roundings; +inf at r_hi >= 1, 0 where a factor is 0.
+        let t = Enclosure::ratio(1, 3);
+        for (r, c) in [(0.5, 1u64), (0.25, 7), (0.9, 1000), (1e-300, 3)] {
+            let got = t.geometric_tail(r, c);
+            let exact = q(t.hi()) * q(r) * Rational::from(c) / (1u32 - q(r));
+            assert!(q(got) >= exact, "tail({r}, {c}) = {got:e}");
+            assert!(
+                got <= nearest(&exact) * (1.0 + 5.0 * 2f64.powi(-52)),
+                "{got:e}"
+            );
+        }
+        assert_eq!(t.geometric_tail(1.0, 1), f64::INFINITY);
+        assert_eq!(t.geometric_tail(0.0, 1), 0.0);
+        assert_eq!(t.geometric_tail(0.5, 0), 0.0);
+        assert_eq!(Enclosure::point(0.0).geometric_tail(0.5, 1), 0.0);
+        assert!(t.contains(1.0 / 3.0) && !t.contains(0.34) && !t.contains(0.33));
     }
 
     #[cfg(feature = "mpfr")]
