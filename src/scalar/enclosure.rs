@@ -420,8 +420,8 @@ impl SmallRational {
     }
 
     /// The exact value of a finite non-negative `f64`; `None` when its denominator
-    /// exceeds `2^127` (an `f64` below about `2^-74` with a full significand) or it is
-    /// negative or not finite.
+    /// exceeds `2^127` (an `f64` below about `2^-74` with a full significand), when it is
+    /// `2^75` or more, or negative, or not finite.
     pub fn from_f64(x: f64) -> Option<SmallRational> {
         if !(x.is_finite() && x >= 0.0) {
             return None;
@@ -441,12 +441,11 @@ impl SmallRational {
             m /= 2;
             e += 1;
         }
-        if e >= 0 {
-            let v = u128::from(m).checked_shl(e as u32)?;
-            if e >= 75 {
-                return None;
-            }
-            SmallRational::new(v, 1)
+        if e >= 75 {
+            // m < 2^53, so m 2^e < 2^128 needs e <= 74 (a value of 2^75 or more is refused).
+            None
+        } else if e >= 0 {
+            SmallRational::new(u128::from(m) << e, 1)
         } else if -e <= 127 {
             SmallRational::new(u128::from(m), 1u128 << (-e))
         } else {
@@ -934,6 +933,120 @@ mod tests {
                 "{num}/{den}"
             );
         }
+    }
+
+    #[test]
+    fn small_rationals_convert_and_print_exactly() {
+        let r = |a, b| SmallRational::new(a, b).unwrap();
+        // Exact f64 values: integers up to below 2^75, dyadic fractions down to 2^-127.
+        assert_eq!(SmallRational::from_f64(0.0), Some(r(0, 1)));
+        assert_eq!(SmallRational::from_f64(6.0), Some(r(6, 1)));
+        assert_eq!(SmallRational::from_f64(2f64.powi(74)), Some(r(1 << 74, 1)));
+        let top = (2f64.powi(53) - 1.0) * 2f64.powi(21); // 53 bits, lowest at 2^21
+        assert_eq!(
+            SmallRational::from_f64(top),
+            Some(r(((1 << 53) - 1) << 21, 1))
+        );
+        assert_eq!(SmallRational::from_f64(2f64.powi(75)), None);
+        assert_eq!(
+            SmallRational::from_f64(2f64.powi(-127)),
+            Some(r(1, 1 << 127))
+        );
+        assert_eq!(
+            SmallRational::from_f64(3.0 * 2f64.powi(-127)),
+            Some(r(3, 1 << 127))
+        );
+        assert_eq!(SmallRational::from_f64(2f64.powi(-128)), None);
+        assert_eq!(SmallRational::from_f64(f64::from_bits(1)), None); // 2^-1074
+        for bad in [-1.0, f64::NAN, f64::INFINITY] {
+            assert_eq!(SmallRational::from_f64(bad), None, "{bad}");
+        }
+        assert_eq!(SmallRational::new(1, 0), None);
+        assert_eq!((r(6, 4).numer(), r(6, 4).denom()), (3, 2));
+        assert_eq!(r(0, 5), r(0, 1));
+        // Decimals when they terminate within 38 places (zero-padded, trailing zeros
+        // dropped), the fraction otherwise or when the scaled numerator overflows.
+        for (a, b, text) in [
+            (5, 1, "5"),
+            (10, 4, "2.5"),
+            (1, 8, "0.125"),
+            (3, 400, "0.0075"),
+            (1, 1 << 38, "0.00000000000363797880709171295166015625"),
+            (1, 1 << 39, "1/549755813888"),
+            (7, 3, "7/3"),
+            (
+                (1 << 120) + 1,
+                1 << 30,
+                "1329227995784915872903807060280344577/1073741824",
+            ),
+        ] {
+            assert_eq!(r(a, b).to_string(), text, "{a}/{b}");
+        }
+        // The probability's predicates.
+        assert!(r(3, 3).is_one() && !r(2, 3).is_one());
+        assert!(r(1, 3).in_unit_interval() && r(1, 1).in_unit_interval());
+        assert!(!r(0, 1).in_unit_interval() && !r(4, 3).in_unit_interval());
+        assert_eq!(r(1, 3).text(), "1/3");
+    }
+
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn both_exact_probabilities_agree_and_their_coins_enclose_p_and_1_minus_p() {
+        // SmallRational (pure Rust) and rug::Rational (MPFR) give the same text (for
+        // these values: the two notations part below 10^-3, where the crate's exact text
+        // turns scientific),
+        // predicates and nearest f64, and coins that hold p and 1 - p exactly.
+        use rug::Rational;
+        for (a, b) in [
+            (1u128, 3u128),
+            (9, 10),
+            (1, 1),
+            (5, 8),
+            (12345, 65536),
+            (2, 3),
+        ] {
+            let small = SmallRational::new(a, b).unwrap();
+            let big = Rational::from((a, b));
+            assert_eq!(ExactProb::text(&small), ExactProb::text(&big), "{a}/{b}");
+            assert_eq!(small.is_one(), big.is_one());
+            assert_eq!(small.in_unit_interval(), big.in_unit_interval());
+            assert_eq!(small.nearest_f64(), big.nearest_f64());
+            let p = Rational::from((a, b));
+            let q = Rational::from(1u32 - &p);
+            for coins in [small.coins(), big.coins()] {
+                for (e, v) in [(&coins.p, &p), (&coins.q, &q)] {
+                    assert!(Rational::from_f64(e.lo()).unwrap() <= *v, "{a}/{b}: {e}");
+                    assert!(Rational::from_f64(e.hi()).unwrap() >= *v, "{a}/{b}: {e}");
+                    assert!(e.hi() <= e.lo().next_up().next_up(), "{a}/{b}: {e}");
+                }
+            }
+            assert_eq!(Coins::exact(&p), Coins { p: p.clone(), q });
+        }
+        assert!(
+            !Rational::from(0).in_unit_interval() && !Rational::from((4, 3)).in_unit_interval()
+        );
+        assert!(!Rational::from((2, 3)).is_one());
+        // The Weight arithmetic of the exact path.
+        let w = <Rational as Weight>::frac(1, 3);
+        let mut acc = <Rational as Weight>::zero();
+        acc.accumulate(&w);
+        acc.accumulate(&w.times(&<Rational as Weight>::int(2)));
+        assert_eq!(acc, <Rational as Weight>::one());
+        assert_eq!(w.plus(&w).over(&w), Rational::from(2));
+        assert!(<Rational as Weight>::zero().is_zero() && !w.is_zero());
+        assert_eq!(Weight::pow(&w, 3), Rational::from((1, 27)));
+        // And the enclosure's.
+        assert_eq!(<Enclosure as Weight>::int(7), Enclosure::point(7.0));
+        // A quotient steps outward even where it is exact (only a divisor of 1 skips it).
+        let f = <Enclosure as Weight>::frac(3, 4);
+        assert_eq!((f.lo(), f.hi()), (0.75f64.next_down(), 0.75f64.next_up()));
+        assert!(<Enclosure as Weight>::zero().is_zero() && !<Enclosure as Weight>::one().is_zero());
+        let third = <Enclosure as Weight>::frac(1, 3);
+        assert!(third
+            .plus(&third)
+            .times(&third)
+            .over(&third)
+            .contains(2.0 / 3.0));
     }
 
     #[test]
