@@ -725,7 +725,7 @@ mod tests {
         let nearest = super::super::nearest_f64;
         // The lower end: at most the exact value, at least one double below its nearest.
         let lower_ok = |got: f64, exact: &Rational| {
-            let near = nearest(&exact);
+            let near = nearest(exact);
             got.is_finite() && q(got) <= *exact && got >= down(near)
         };
         // The upper end: at least the exact value (or +inf for an infinite one), at most
@@ -768,13 +768,14 @@ mod tests {
             assert!(lower_ok(d.lo(), &lo), "{x} / {y} = {d}");
             let hi = match (fin(x.hi()), y.lo()) {
                 (Some(a), _) if a == 0 => Some(Rational::new()),
-                (_, b) if b == 0.0 => None,
+                (_, 0.0) => None,
                 (Some(a), b) => Some(a / q(b)),
                 (None, _) => None,
             };
             assert!(upper_ok(d.hi(), hi.as_ref()), "{x} / {y} = {d}");
             // The exact shortcuts: an exact 0 or 1 operand changes nothing else.
-            for (z, one) in [(Enclosure::point(0.0), Enclosure::point(1.0))] {
+            {
+                let (z, one) = (Enclosure::point(0.0), Enclosure::point(1.0));
                 assert_eq!(z.add(&x), x);
                 assert_eq!(x.add(&z), x);
                 assert_eq!(one.mul(&x), x);
@@ -869,7 +870,7 @@ mod tests {
             let x = random_enclosure(&mut rng);
             let k = (rng.next_u64() % 40) as u32;
             let p = Weight::pow(&x, k);
-            let lo = Rational::from(q(x.lo()).pow(k));
+            let lo = q(x.lo()).pow(k);
             assert!(q(p.lo()) <= lo, "{x}^{k} = {p}");
             // Each squaring doubles the relative error it is given: about k outward
             // steps in all, each at most 2^-52 relative (normal results).
@@ -882,7 +883,7 @@ mod tests {
                 );
             }
             if x.hi().is_finite() {
-                let hi = Rational::from(q(x.hi()).pow(k));
+                let hi = q(x.hi()).pow(k);
                 assert!(p.hi() == f64::INFINITY || q(p.hi()) >= hi, "{x}^{k} = {p}");
                 let near = nearest(&hi);
                 if near.is_normal() && near < 1e300 {
