@@ -698,6 +698,36 @@ mod tests {
     }
 
     #[test]
+    fn quotients_are_as_tight_as_their_bound() {
+        // Exact inputs: the radius is the quotient's own rounding eta |Z| (times the
+        // slack), in both midpoint types. Wide inputs: (1 +- 1/2) / (2 +- 1/2) reaches
+        // 1.5 / 1.5 = 1 from the midpoint 1/2, and the bound (rx + |Z| ry) / (|Y| - ry)
+        // = (1/2 + 1/4) / (3/2) is exactly that 1/2: the radius is 1/2 within the slack.
+        // The exact zero over a ball away from 0 is the exact zero.
+        fn check<M: Mid>() {
+            let third = Ball::<M>::exact(1.0) / Ball::exact(3.0);
+            let z = third.mid().lead().abs();
+            assert!(
+                third.rad() >= M::ETA * z && third.rad() <= M::ETA * z * 1.0001,
+                "{third:?}"
+            );
+            let x = Ball::<M>::with_radius(M::of(1.0), 0.5);
+            let y = Ball::<M>::with_radius(M::of(2.0), 0.5);
+            let q = x / y;
+            assert_eq!(q.mid().lead(), 0.5);
+            assert!(
+                q.rad() >= 0.5 && q.rad() <= 0.5 * (1.0 + 2f64.powi(-40)),
+                "{q:?}"
+            );
+            let zero = Ball::<M>::exact(0.0) / y;
+            assert_eq!((zero.mid().lead(), zero.rad()), (0.0, 0.0), "{zero:?}");
+            assert_eq!(zero.sign(), Some(Ordering::Equal));
+        }
+        check::<f64>();
+        check::<Dd>();
+    }
+
+    #[test]
     fn a_quotient_by_a_divisor_near_zero_contains_the_quotient_at_its_edge() {
         // 1 / Y for Y = 1 +- r (both midpoint types): the divisor ball holds 1 - r, so the
         // quotient must hold 1 / (1 - r), up to 2^48 at r = 1 - 2^-48 (the bound
