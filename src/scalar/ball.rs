@@ -594,6 +594,16 @@ mod tests {
         // which grows with the root: the 256-bit MPFR root lies inside the ball, for small
         // and large radicands (a radius that shrank with |Z| would miss at 2e6).
         for x in [2.0, 3.0, 0.7, 2e6, 3e-6, 12345.678] {
+            // The f64 midpoint's root errs by up to half an ulp: sqrt(2) by 0.44 u |Z|,
+            // so a rounding term that shrank with |Z| (u / |Z|) would miss it.
+            let s = Ball::<f64>::exact(x).sqrt();
+            let exact = rug::Float::with_val(256, x).sqrt();
+            let err = rug::Float::with_val(256, &exact - s.mid()).abs().to_f64();
+            assert!(
+                err <= s.rad(),
+                "f64 sqrt({x}): error {err:e} > radius {:e}",
+                s.rad()
+            );
             let s = Ball::<Dd>::exact(x).sqrt();
             let exact = rug::Float::with_val(256, x).sqrt();
             let mid = rug::Float::with_val(256, s.mid().hi) + s.mid().lo;
@@ -695,6 +705,22 @@ mod tests {
         );
         // The exact zero's root is the exact zero.
         assert_eq!(Ball::<Dd>::exact(0.0).sqrt().rad(), 0.0);
+    }
+
+    #[test]
+    fn a_ball_reaching_zero_has_no_sign() {
+        // |x - X| <= rad with rad >= |X| holds x = 0: the sign is unknown; a radius a
+        // little below |X| proves it, in both midpoint types and both signs.
+        fn check<M: Mid>() {
+            for s in [1.0, -1.0] {
+                let touching = Ball::<M>::with_radius(M::of(s), 1.0);
+                assert_eq!(touching.sign(), None, "{touching:?}");
+                let inside = Ball::<M>::with_radius(M::of(s), 0.75);
+                assert_eq!(inside.sign(), s.partial_cmp(&0.0), "{inside:?}");
+            }
+        }
+        check::<f64>();
+        check::<Dd>();
     }
 
     #[test]

@@ -158,9 +158,9 @@ impl Enclosure {
 
     /// `x / y` (`y`'s lower end 0 gives an upper end `+inf`, unless `x` is 0).
     pub fn div(&self, y: &Enclosure) -> Enclosure {
-        let lo = if self.lo == 0.0 || y.hi == f64::INFINITY {
-            0.0
-        } else if y.hi == 1.0 {
+        // An x.lo of 0 or a y.hi of +inf gives the quotient 0, which down() keeps (and
+        // maps the NaN of 0 / 0, a caller's bug, to 0 as well).
+        let lo = if y.hi == 1.0 {
             self.lo
         } else {
             down(self.lo / y.hi)
