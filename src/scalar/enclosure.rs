@@ -655,6 +655,21 @@ mod tests {
     }
 
     #[test]
+    fn the_midpoint_is_the_middle_without_overflow() {
+        // lo / 2 + hi / 2: exact for these ends, finite at the top of the range (where
+        // (lo + hi) / 2 would overflow), the point itself for a point, +inf for an
+        // unbounded enclosure.
+        let mid = |lo, hi| Enclosure::from_range(lo, hi).mid();
+        assert_eq!(mid(1.0, 3.0), 2.0);
+        assert_eq!(mid(0.0, 1.0), 0.5);
+        assert_eq!(mid(0.25, 0.25), 0.25);
+        assert_eq!(mid(f64::MAX / 2.0, f64::MAX), 0.75 * f64::MAX);
+        assert_eq!(mid(1.0, f64::INFINITY), f64::INFINITY);
+        let sub = f64::from_bits(3); // 3 2^-1074: halving rounds, the clamp keeps it
+        assert_eq!(mid(sub, sub), sub);
+    }
+
+    #[test]
     fn sums_step_outward_unless_an_end_is_an_exact_zero() {
         // 2^53 + 3 rounds up to 2^53 + 4 and 2^53 + 1 down to 2^53 (ties to even): the
         // lower end must step below the first, the upper above the second.

@@ -398,6 +398,52 @@ mod tests {
     }
 
     #[test]
+    fn a_double_double_ball_across_either_midpoint_decides_nothing() {
+        // Around hi = 1 + 2^-52 (gaps of 2^-52 on both sides): a ball a quarter ulp off
+        // hi with a half-ulp radius reaches past the midpoint on that side, so RN(x) may
+        // be a neighbour; with a tiny radius it is hi. At hi = 1 the lower gap is half
+        // as wide (2^-53): three quarters of it below, with a radius of half of it,
+        // crosses the lower midpoint 1 - 2^-54.
+        let ulp = 2f64.powi(-52);
+        let hi = 1.0 + ulp;
+        for lo in [-ulp / 4.0, ulp / 4.0] {
+            let b = Ball::<Dd>::exact(hi) + Ball::exact(lo);
+            assert_eq!((b.mid().hi, b.mid().lo), (hi, lo));
+            assert_eq!(decide_dd_f64(&b), Some(hi), "{b:?}");
+            let wide = Ball::with_radius(b.mid(), ulp / 2.0);
+            assert_eq!(decide_dd_f64(&wide), None, "{wide:?}");
+        }
+        let b = Ball::<Dd>::exact(1.0) + Ball::exact(-0.75 * 2f64.powi(-54));
+        assert_eq!((b.mid().hi, decide_dd_f64(&b)), (1.0, Some(1.0)), "{b:?}");
+        let wide = Ball::with_radius(b.mid(), 2f64.powi(-55));
+        assert_eq!(decide_dd_f64(&wide), None, "{wide:?}");
+    }
+
+    /// The sum of all the arguments.
+    struct SumAll;
+    impl RealFn for SumAll {
+        fn eval<T: Real>(&self, args: &[T]) -> Option<T> {
+            let (first, rest) = args.split_first()?;
+            Some(rest.iter().fold(first.clone(), |acc, a| acc + a))
+        }
+    }
+
+    #[test]
+    fn up_to_max_args_arguments_are_taken() {
+        // 0.5 + 0.25 + 0.125 with MAX_ARGS = 3 arguments: exact, decided by the first
+        // level of each type; a fourth argument is refused (the lift holds MAX_ARGS).
+        assert_eq!(MAX_ARGS, 3);
+        let args = [0.5f64, 0.25, 0.125];
+        assert_eq!(
+            round_correctly(&SumAll, &args),
+            Some((0.875, Level::DoubleDouble))
+        );
+        assert_eq!(round_correctly(&SumAll, &[0.5f64, 0.25, 0.125, 1.0]), None);
+        let args = [0.5f32, 0.25, 0.125];
+        assert_eq!(round_correctly(&SumAll, &args), Some((0.875, Level::Plain)));
+    }
+
+    #[test]
     fn the_level_names_are_the_report_columns() {
         // docs/rounding.md's columns, in the order of Level::ALL.
         let names: Vec<&str> = Level::ALL.iter().map(|l| l.name()).collect();
