@@ -262,6 +262,23 @@ mod tests {
     }
 
     #[test]
+    fn the_low_part_decides_an_f32_value_next_to_a_midpoint() {
+        // (1 + 2^-24) - 2^-60: the double-double's high part is the f32 midpoint itself,
+        // and only its low part -2^-60 puts the value below it, so RN32 = 1. The plain
+        // f64 ball (radius about 2^-53) cannot tell; the double-double ball can: the
+        // offset s = 2^-24 - 2^-60 with its rounding allowance 2u |s| (about 2^-77)
+        // stays below the half-gap 2^-24. Just above the midpoint the value is
+        // 1 + 2^-23, which the double-double level must not claim (its candidate,
+        // RN32(hi) = 1, is wrong there).
+        let off = 2f64.powi(-60);
+        let (y, level) = round_correctly(&Sum(MID32, -off), &[0.0f32]).unwrap();
+        assert_eq!((y, level), (1.0, Level::DoubleDouble));
+        let (y, level) = round_correctly(&Sum(MID32, off), &[0.0f32]).unwrap();
+        assert_eq!(y, 1.0 + f32::EPSILON);
+        assert!(level >= Level::Mpfr, "{level:?}");
+    }
+
+    #[test]
     fn exact_ties_go_to_even_through_the_exact_level() {
         // 1 + 2^-24 exactly is an f32 tie between 1 (even) and 1 + 2^-23: ties to even
         // gives 1. No ball decides it; the MPFR interval of an exact sum is the point
