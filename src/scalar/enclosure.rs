@@ -325,16 +325,16 @@ impl Weight for Enclosure {
         let mut r = Enclosure::one();
         let mut b = *self;
         let mut k = k;
-        while k > 0 {
+        loop {
             if k & 1 == 1 {
                 r = r.mul(&b);
             }
             k >>= 1;
-            if k > 0 {
-                b = b.mul(&b);
+            if k == 0 {
+                return r; // before a squaring that no bit would use
             }
+            b = b.mul(&b);
         }
-        r
     }
 }
 
@@ -1063,6 +1063,17 @@ mod tests {
             .times(&third)
             .over(&third)
             .contains(2.0 / 3.0));
+        let mut acc = <Enclosure as Weight>::zero();
+        acc.accumulate(&third);
+        assert_eq!(acc, third);
+        acc.accumulate(&third);
+        assert_eq!(acc, third.add(&third));
+        assert!(<Enclosure as Weight>::is_zero(&Enclosure::point(0.0)));
+        assert!(!<Enclosure as Weight>::is_zero(&third));
+        assert_eq!(
+            Enclosure::from_range(0.5, 0.75).to_string(),
+            "[5e-1, 7.5e-1]"
+        );
     }
 
     #[test]
