@@ -432,11 +432,12 @@ impl SmallRational {
         let bits = x.to_bits();
         let exp = ((bits >> 52) & 0x7ff) as i64;
         let frac = bits & ((1u64 << 52) - 1);
-        let (mut m, mut e) = if exp == 0 {
-            (frac, -1074i64)
-        } else {
-            (frac | (1u64 << 52), exp - 1075)
-        };
+        if exp == 0 {
+            // A subnormal (below 2^-1022) has a denominator of at least 2^1023.
+            return None;
+        }
+        // The significand with its implicit leading bit, and the exponent of its last bit.
+        let (mut m, mut e) = (frac + (1u64 << 52), exp - 1075);
         while m % 2 == 0 {
             m /= 2;
             e += 1;
