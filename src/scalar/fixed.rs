@@ -129,10 +129,8 @@ impl Buf {
             return (Buf::zero(), !self.is_zero());
         }
         let (w, b) = ((s / 64) as usize, (s % 64) as u32);
-        let mut sticky = self.l[..w].iter().any(|&x| x != 0);
-        if b > 0 {
-            sticky |= self.l[w] & ((1u64 << b) - 1) != 0;
-        }
+        // The whole limbs shifted out, then the low b bits of the next (none for b = 0).
+        let sticky = self.l[..w].iter().any(|&x| x != 0) || self.l[w] & ((1u64 << b) - 1) != 0;
         let mut r = Buf::zero();
         for i in w..self.n {
             let mut v = self.l[i] >> b;
@@ -2109,6 +2107,72 @@ mod tests {
             assert_eq!(Buf::pow10(k).expect("fits").decimal_string(), want);
         }
         assert_eq!(Buf::zero().decimal_string(), "0");
+    }
+
+    /// A random buffer of `0..=CAP` limbs (seeded): random limbs, with whole zero limbs,
+    /// single bits and all-ones limbs mixed in, so that carries, borrows and shifts
+    /// cross limb edges.
+    fn random_buf(rng: &mut Pcg64) -> Buf {
+        let n = (rng.random::<u64>() % (CAP as u64 + 1)) as usize;
+        let mut limbs = [0u64; CAP];
+        for l in limbs[..n].iter_mut() {
+            *l = match rng.random::<u64>() % 5 {
+                0 => 0,
+                1 => u64::MAX,
+                2 => 1 << (rng.random::<u64>() % 64),
+                _ => rng.random(),
+            };
+        }
+        Buf::from_limbs(&limbs[..n])
+    }
+
+    fn integer(b: &Buf) -> Integer {
+        Integer::from_digits(&b.l[..b.n], rug::integer::Order::Lsf)
+    }
+
+    #[test]
+    fn buffer_arithmetic_matches_gmp() {
+        // The wide integers under every operation of the module, against GMP: shifts in
+        // both directions with the sticky bit (a non-zero bit shifted out), single bits
+        // and the bits below them, sums, differences, products, comparisons and bit
+        // lengths, each refused (None) exactly when the result would not fit in CAP
+        // limbs. 20000 seeded pairs.
+        let mut rng = Pcg64::seed_from_u64(41);
+        let cap_bits = 64 * CAP as u32;
+        for _ in 0..20_000 {
+            let (a, b) = (random_buf(&mut rng), random_buf(&mut rng));
+            let (x, y) = (integer(&a), integer(&b));
+            assert_eq!(a.is_zero(), x == 0);
+            assert_eq!(a.bits(), u64::from(x.significant_bits()));
+            let s = rng.random::<u64>() % (u64::from(cap_bits) + 70);
+            let shifted = Integer::from(&x << s as u32);
+            match a.shl(s) {
+                Some(r) => assert_eq!(integer(&r), shifted, "{x} << {s}"),
+                None => assert!(shifted.significant_bits() > cap_bits, "{x} << {s}"),
+            }
+            let (r, sticky) = a.shr_sticky(s);
+            assert_eq!(integer(&r), Integer::from(&x >> s as u32), "{x} >> {s}");
+            let low =
+                Integer::from(&x - Integer::from(&x >> s as u32) * (Integer::from(1) << s as u32));
+            assert_eq!(sticky, low != 0, "{x} >> {s}: sticky");
+            assert_eq!(a.bit(s), x.get_bit(s as u32), "bit {s} of {x}");
+            assert_eq!(a.any_below(s), low != 0, "bits of {x} below {s}");
+            let sum = Integer::from(&x + &y);
+            match a.add(&b) {
+                Some(r) => assert_eq!(integer(&r), sum, "{x} + {y}"),
+                None => assert!(sum.significant_bits() > cap_bits, "{x} + {y}"),
+            }
+            let prod = Integer::from(&x * &y);
+            match a.mul(&b) {
+                Some(r) => assert_eq!(integer(&r), prod, "{x} * {y}"),
+                // Refused when the limb counts alone exceed CAP (the product may fit).
+                None => assert!(a.n + b.n > CAP, "{x} * {y}"),
+            }
+            assert_eq!(a.cmp(&b), x.cmp(&y), "{x} vs {y}");
+            let (big, small) = if x >= y { (&a, &b) } else { (&b, &a) };
+            let diff = integer(&big.sub(small));
+            assert_eq!(diff, Integer::from(&x - &y).abs(), "{x} - {y}");
+        }
     }
 
     #[test]
