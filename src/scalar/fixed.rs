@@ -2152,8 +2152,7 @@ mod tests {
             }
             let (r, sticky) = a.shr_sticky(s);
             assert_eq!(integer(&r), Integer::from(&x >> s as u32), "{x} >> {s}");
-            let low =
-                Integer::from(&x - Integer::from(&x >> s as u32) * (Integer::from(1) << s as u32));
+            let low = Integer::from(x.keep_bits_ref(s as u32)); // x mod 2^s
             assert_eq!(sticky, low != 0, "{x} >> {s}: sticky");
             assert_eq!(a.bit(s), x.get_bit(s as u32), "bit {s} of {x}");
             assert_eq!(a.any_below(s), low != 0, "bits of {x} below {s}");
