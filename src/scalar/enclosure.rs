@@ -1077,6 +1077,40 @@ mod tests {
         );
     }
 
+    #[cfg(feature = "mpfr")]
+    #[test]
+    fn quotients_of_any_size_round_correctly() {
+        // nearest_quotient's two ways, against rug: a quotient of 2^64 or more (its top 64
+        // bits and a sticky bit from the rest and the remainder) and a smaller one (long
+        // division), at the edges 2^64 - 1, 2^64, u128::MAX and with exact quotients
+        // (no sticky bit) too; seeded rand_pcg.
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(43);
+        let mut cases = vec![
+            (u128::MAX, 1),
+            (u128::MAX, 3),
+            (1u128 << 64, 1),
+            ((1u128 << 64) - 1, 1),
+            (((1u128 << 64) + 1) << 11, 1),
+            ((1u128 << 120) + (1 << 67), 1), // a tie: 2^120 plus half its ulp 2^68
+            ((1u128 << 120) + (1 << 67) + 1, 1), // just above it: only the sticky bit tells
+            (3 << 100, 3),
+        ];
+        for _ in 0..20_000 {
+            let a = u128::from(rng.next_u64()) << 64 | u128::from(rng.next_u64());
+            let b = u128::from(rng.next_u64() >> (rng.next_u64() % 64)).max(1);
+            cases.push((a >> (rng.next_u64() % 128), b));
+        }
+        for (a, b) in cases {
+            let exact = rug::Rational::from((rug::Integer::from(a), rug::Integer::from(b)));
+            assert_eq!(
+                nearest_quotient(a, b),
+                super::super::nearest_f64(&exact),
+                "{a}/{b}"
+            );
+        }
+    }
+
     #[test]
     fn small_rationals_round_correctly() {
         // The nearest f64 of a/b against Rust's own correctly rounded parse of the same
