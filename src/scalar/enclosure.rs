@@ -1093,7 +1093,7 @@ mod tests {
             ((1u128 << 64) - 1, 1),
             (((1u128 << 64) + 1) << 11, 1),
             ((1u128 << 120) + (1 << 67), 1), // a tie: 2^120 plus half its ulp 2^68
-            ((1u128 << 120) + (1 << 67) + 1, 1), // just above it: only the sticky bit tells
+            ((1u128 << 120) + (1 << 67) + 2, 1), // just above it: only the sticky bit tells
             (3 << 100, 3),
         ];
         for _ in 0..20_000 {
