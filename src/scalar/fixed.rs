@@ -269,7 +269,7 @@ impl Buf {
             }
             let mut rem = 0u64;
             for h in halves[..n].iter_mut().rev() {
-                let cur = (rem << 32) | u64::from(*h);
+                let cur = (rem << 32) + u64::from(*h); // rem < 10^9: the low half is free
                 *h = (cur / 1_000_000_000) as u32;
                 rem = cur % 1_000_000_000;
             }
