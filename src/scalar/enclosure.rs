@@ -1050,7 +1050,8 @@ mod tests {
         acc.accumulate(&w.times(&<Rational as Weight>::int(2)));
         assert_eq!(acc, <Rational as Weight>::one());
         assert_eq!(w.plus(&w).over(&w), Rational::from(2));
-        assert!(<Rational as Weight>::zero().is_zero() && !w.is_zero());
+        // (Weight's is_zero named: rug's own Rational::is_zero would answer otherwise.)
+        assert!(Weight::is_zero(&<Rational as Weight>::zero()) && !Weight::is_zero(&w));
         assert_eq!(Weight::pow(&w, 3), Rational::from((1, 27)));
         // And the enclosure's.
         assert_eq!(<Enclosure as Weight>::int(7), Enclosure::point(7.0));
