@@ -393,7 +393,7 @@ impl<const N: usize> Dyadic<N> {
         let (mant, exp) = if biased == 0 {
             (frac, -1074)
         } else {
-            (frac | (1u64 << 52), biased - 1075)
+            (frac + (1u64 << 52), biased - 1075) // the implicit leading bit
         };
         Some(Dyadic::from_u64(x < 0.0, mant, exp))
     }
@@ -459,7 +459,7 @@ impl<const N: usize> Dyadic<N> {
         let split = |x: f64| {
             let bits = x.abs().to_bits();
             let (biased, frac) = ((bits >> 52) as i64, bits & ((1u64 << 52) - 1));
-            (frac | (1u64 << 52), biased - 1075)
+            (frac + (1u64 << 52), biased - 1075) // the implicit leading bit
         };
         if !(t.hi.is_normal() && t.hi > 0.0) {
             return None;
@@ -2172,6 +2172,88 @@ mod tests {
             let diff = integer(&big.sub(small));
             assert_eq!(diff, Integer::from(&x - &y).abs(), "{x} - {y}");
         }
+    }
+
+    #[test]
+    fn rounding_to_n_limbs_matches_mpfr() {
+        // Dyadic::round of b 2^exp to 64 N bits, magnitude down or up, against MPFR's
+        // directed rounding of the exact value, for N = 3 and 2 over random buffers (wider
+        // and narrower than N limbs), with the edges an increment or renormalisation meets:
+        // 2^(64 N) - 1 rounded up (the carry to 2^(64 N)), a power of two, one bit more
+        // than N limbs. Then finish's carry, from_f64 (subnormals included) and the
+        // exponent limit. 20000 seeded draws per N.
+        use rug::float::Round;
+        fn check<const M: usize>(b: &Buf, exp: i64, up: bool) {
+            let mut want = Rational::from(integer(b));
+            if exp >= 0 {
+                want <<= exp as u32;
+            } else {
+                want >>= (-exp) as u32;
+            }
+            let round = if up { Round::Up } else { Round::Down };
+            let want = rug::Float::with_val_round(64 * M as u32, &want, round).0;
+            let got = Dyadic::<M>::round(false, b, exp, up).expect("in range");
+            assert_eq!(
+                exact(&got),
+                want.to_rational().unwrap(),
+                "{} 2^{exp}, up {up}",
+                integer(b)
+            );
+            assert!(got.m[M - 1] >> 63 == 1, "normalised");
+        }
+        let mut rng = Pcg64::seed_from_u64(47);
+        let ones = |n: usize| Buf::from_limbs(&[u64::MAX; CAP][..n]);
+        for up in [false, true] {
+            for b in [
+                ones(3),
+                ones(2),
+                ones(4),
+                Buf::small(1),
+                ones(3).shl(1).unwrap(),
+            ] {
+                check::<3>(&b, -7, up);
+                check::<2>(&b, 5, up);
+            }
+        }
+        for _ in 0..20_000 {
+            let b = random_buf(&mut rng);
+            if b.is_zero() {
+                assert_eq!(
+                    Dyadic::<3>::round(false, &b, 3, true).map(|d| d.is_zero()),
+                    Some(true)
+                );
+                continue;
+            }
+            let exp = rng.random_range(-500i64..500);
+            let up = rng.random_bool(0.5);
+            check::<3>(&b, exp, up);
+            check::<2>(&b, exp, up);
+        }
+        // The exponent of the last mantissa bit beyond the limit: undecided.
+        assert!(Dyadic::<3>::round(false, &Buf::small(1), EXP_LIMIT + 192, false).is_none());
+        assert!(Dyadic::<3>::round(false, &Buf::small(1), EXP_LIMIT + 191, false).is_some());
+        // finish: all ones plus one ulp is 2^(64 N) exactly, one exponent up.
+        let f = Dyadic::<3>::finish(false, [u64::MAX; 3], -10, true).unwrap();
+        assert_eq!(exact(&f), Rational::from(Integer::from(1) << 182u32));
+        let f = Dyadic::<3>::finish(true, [1, 0, 1 << 63], 0, true).unwrap();
+        assert_eq!(
+            exact(&f), // -(2^191 + 1) one ulp further out
+            -Rational::from(Integer::from(1) << 191u32) - 2u32
+        );
+        // from_f64 is exact, subnormals and signs included.
+        for x in [
+            1.0,
+            -0.75,
+            3e-310,
+            f64::from_bits(1),
+            -f64::MAX,
+            2f64.powi(-1022),
+            0.1,
+        ] {
+            let d = Dyadic::<3>::from_f64(x).unwrap();
+            assert_eq!(exact(&d), Rational::from_f64(x).unwrap(), "{x:e}");
+        }
+        assert!(Dyadic::<3>::from_f64(f64::NAN).is_none());
     }
 
     #[test]
