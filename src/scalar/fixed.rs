@@ -146,8 +146,9 @@ impl Buf {
     /// Bit `i`.
     #[inline]
     fn bit(&self, i: u64) -> bool {
+        // The position in its limb as `i & 63`, a shift below 64 by construction.
         let w = (i / 64) as usize;
-        w < self.n && (self.l[w] >> (i % 64)) & 1 == 1
+        w < self.n && (self.l[w] >> (i & 63)) & 1 == 1
     }
     /// `true` when a bit below bit `i` is set.
     #[inline]
@@ -156,7 +157,7 @@ impl Buf {
         if self.l[..w].iter().any(|&x| x != 0) {
             return true;
         }
-        w < self.n && !i.is_multiple_of(64) && self.l[w] & ((1u64 << (i % 64)) - 1) != 0
+        w < self.n && !i.is_multiple_of(64) && self.l[w] & ((1u64 << (i & 63)) - 1) != 0
     }
     #[inline]
     fn add(&self, o: &Buf) -> Option<Buf> {
