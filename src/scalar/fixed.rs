@@ -203,9 +203,7 @@ impl Buf {
     }
     #[inline]
     fn mul(&self, o: &Buf) -> Option<Buf> {
-        if self.is_zero() || o.is_zero() {
-            return Some(Buf::zero());
-        }
+        // (A zero factor, n = 0, gives the zero buffer through the loops.)
         if self.n + o.n > CAP {
             return None;
         }
@@ -284,11 +282,13 @@ impl Buf {
             start -= 1;
             out[start] = b'0' + rem as u8;
         }
-        while start < DIGITS_CAP - 1 && out[start] == b'0' {
-            start += 1;
-        }
         if start == DIGITS_CAP {
             return "0";
+        }
+        // The leading zeros of the last pass of nine (a non-zero value has a non-zero
+        // digit, so this stops inside `out`).
+        while out[start] == b'0' {
+            start += 1;
         }
         core::str::from_utf8(&out[start..]).expect("ASCII digits")
     }
