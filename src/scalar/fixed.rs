@@ -396,7 +396,7 @@ impl<const N: usize> Dyadic<N> {
         } else {
             (frac + (1u64 << 52), biased - 1075) // the implicit leading bit
         };
-        Some(Dyadic::from_u64(x < 0.0, mant, exp))
+        Some(Dyadic::from_u64(x.is_sign_negative(), mant, exp))
     }
     /// `(-1)^neg v 2^e` exactly, `v != 0`.
     #[inline]
