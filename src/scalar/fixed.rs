@@ -445,8 +445,8 @@ impl<const N: usize> Dyadic<N> {
     /// iterations; not trusted).
     fn top_dd(&self) -> (Dd, i64) {
         let top = self.m[N - 1];
-        let next = if N >= 2 { self.m[N - 2] } else { 0 };
-        // 2^-52, 2^-63, 2^-127: the top 53 bits exactly, the next 11 exactly, then 53.
+        let next = self.m.iter().rev().nth(1).map_or(0, |&l| l); // the limb below the top
+                                                                 // 2^-52, 2^-63, 2^-127: the top 53 bits exactly, the next 11 exactly, then 53.
         let hi = (top >> 11) as f64 / 4_503_599_627_370_496.0;
         let lo = (top & 0x7ff) as f64 / 9_223_372_036_854_775_808.0
             + next as f64 / 170_141_183_460_469_231_731_687_303_715_884_105_728.0;
@@ -462,7 +462,7 @@ impl<const N: usize> Dyadic<N> {
             let (biased, frac) = ((bits >> 52) as i64, bits & ((1u64 << 52) - 1));
             (frac + (1u64 << 52), biased - 1075) // the implicit leading bit
         };
-        if !(t.hi.is_normal() && t.hi > 0.0) {
+        if !(t.hi.is_normal() && t.hi.is_sign_positive()) {
             return None;
         }
         // hi = mh 2^eh, so t = (mh 2^64 + lo 2^(64 - eh)) 2^(eh - 64).
@@ -476,7 +476,11 @@ impl<const N: usize> Dyadic<N> {
                 -63..=-1 => u128::from(ml >> -shift),
                 _ => 0,
             };
-            v = if t.lo > 0.0 { v + part } else { v - part };
+            v = if t.lo.is_sign_positive() {
+                v + part
+            } else {
+                v - part
+            };
         }
         let lz = v.leading_zeros();
         let v = v << lz;
