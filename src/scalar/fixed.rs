@@ -445,8 +445,9 @@ impl<const N: usize> Dyadic<N> {
     /// iterations; not trusted).
     fn top_dd(&self) -> (Dd, i64) {
         let top = self.m[N - 1];
-        let next = self.m.iter().rev().nth(1).map_or(0, |&l| l); // the limb below the top
-                                                                 // 2^-52, 2^-63, 2^-127: the top 53 bits exactly, the next 11 exactly, then 53.
+        // The limb below the top (0 for N = 1).
+        let next = self.m.iter().rev().nth(1).map_or(0, |&l| l);
+        // 2^-52, 2^-63, 2^-127: the top 53 bits exactly, the next 11 exactly, then 53.
         let hi = (top >> 11) as f64 / 4_503_599_627_370_496.0;
         let lo = (top & 0x7ff) as f64 / 9_223_372_036_854_775_808.0
             + next as f64 / 170_141_183_460_469_231_731_687_303_715_884_105_728.0;
