@@ -594,8 +594,9 @@ mod tests {
         // which grows with the root: the 256-bit MPFR root lies inside the ball, for small
         // and large radicands (a radius that shrank with |Z| would miss at 2e6).
         for x in [2.0, 3.0, 0.7, 2e6, 3e-6, 12345.678] {
-            // The f64 midpoint's root errs by up to half an ulp: sqrt(2) by 0.44 u |Z|,
-            // so a rounding term that shrank with |Z| (u / |Z|) would miss it.
+            // The f64 midpoint's root errs by up to half an ulp: sqrt(2) by 0.44 ulp, or
+            // 0.62 u |Z| (by hand, 50 digits), so a rounding term that shrank with |Z|
+            // (u / |Z|) would miss it.
             let s = Ball::<f64>::exact(x).sqrt();
             let exact = rug::Float::with_val(256, x).sqrt();
             let err = rug::Float::with_val(256, &exact - s.mid()).abs().to_f64();
