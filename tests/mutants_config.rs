@@ -87,9 +87,10 @@ fn every_positioned_exclusion_points_at_the_code_it_excuses() {
                 position(&name).unwrap_or_else(|| panic!("no position in {name:?} (from {re})"));
             let src = std::fs::read_to_string(root.join(&file)).unwrap();
             let lines: Vec<&str> = src.lines().collect();
+            // (A line or column of 0, which cargo-mutants never gives, reads as no text.)
             let text: String = lines
-                .get(line - 1)
-                .map(|l| l.chars().skip(col - 1).collect())
+                .get(line.wrapping_sub(1))
+                .map(|l| l.chars().skip(col.wrapping_sub(1)).collect())
                 .unwrap_or_default();
             let ok = if let Some(r) = what.strip_prefix("replace match guard ") {
                 text.starts_with(r.split(" with ").next().unwrap())
